@@ -66,7 +66,15 @@ pub(crate) fn check_signal(x: &[f64], min_len: usize) -> Result<()> {
     Ok(())
 }
 
+/// Largest sampling rate accepted (Hz).
+pub const MAX_FS: f64 = 1e9;
+
 /// Checks a sampling rate (Hz).
 pub(crate) fn check_fs(fs: f64) -> Result<()> {
-    if fs.is_finite() && fs > 0.0 { Ok(()) } else { Err(DiagError::arg("fs", fs, "finite and > 0 (Hz)")) }
+    // 1 GHz: far above any vibration acquisition; a larger value is a unit mistake
+    if fs.is_finite() && fs > 0.0 && fs <= MAX_FS {
+        Ok(())
+    } else {
+        Err(DiagError::arg("fs", fs, "finite, > 0 and <= 1e9 (Hz)"))
+    }
 }

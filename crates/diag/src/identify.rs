@@ -25,29 +25,59 @@
 //! `s (k f0 +- f_mod)`. A joint fit cannot lock each harmonic onto a different
 //! random peak, which independent windows of +-2 % would allow.
 //!
-//! **Significance of a line.** The local floor is the median of the spectrum over
+//! **Significance of a line.** The largest bin within the line's search window is
+//! followed uphill to the local maximum it belongs to (a bin at the window's edge may be
+//! the flank of a neighbouring line). The local floor is the median of the spectrum over
 //! `+-max(20 df, fr/2)` around the line, excluding the search window. Within a band of
 //! noise the squared envelope's spectral bins are complex-Gaussian, so their magnitudes
 //! are Rayleigh-distributed, whose median is `sigma sqrt(2 ln 2)`: the probability that
 //! a noise bin exceeds `r` times the median is `2^{-r^2}`. A line found as the maximum of
 //! `M` bins (the bins of its `+-tol` window, counted as if each line were searched on
-//! its own: conservative) has false-alarm probability `P = min(1, M 2^{-r^2})`; it is
-//! *significant* when `P < p_line` (default 1e-3; for the fallback bands the threshold is
-//! divided by their number, a Bonferroni correction for trying several bands). Its
-//! `snr` is `r` (amplitude over floor) and its weight `log10(1/P)`.
+//! its own: conservative) has false-alarm probability `P = min(1, M 2^{-r^2})`. It is
+//! *significant* when
+//! - `P < p_line` (default 1e-3; for the fallback bands the threshold is divided by
+//!   their number, a Bonferroni correction for trying several bands);
+//! - the refined peak lies within the line's acceptance of its expected frequency:
+//!   `0.75 df` for a harmonic (the fitted speed factor places it to a quarter bin, the
+//!   peak is quantised to half a bin), `0.75 df + tol f_mod` for a sideband (the
+//!   modulation may slip apart from the carrier);
+//! - no nearer line claims the same peak: one spectral peak counts for one line of one
+//!   family. Where several significant lines of any families sit on the same local
+//!   maximum, the one whose expected frequency is nearest (relative to its acceptance)
+//!   keeps it, a harmonic before a sideband on ties; the others report the owner in
+//!   `claimed_by`.
+//!
+//! Its `snr` is `r` (amplitude over floor) and its weight `log10(1/P)`, computed in the
+//! log domain: on a noise-free (simulated) spectrum `P` underflows, and a weight capped
+//! there would make a family's score count its lines instead of weighing them.
 //!
 //! **Verdict.** A family is *present* only with the structure its mechanism implies,
 //! not on one line (a lone line can be anything periodic: an electrical 2x mains line, a
 //! gear, a neighbouring machine):
-//! - outer race: `1 BPFO` and at least one of `2 BPFO`, `3 BPFO` significant;
-//! - inner race: a significant `k BPFI` (k = 1 or 2) with at least one significant `+-fr`
-//!   sideband of that harmonic;
+//! - outer race: `1 BPFO` and at least one of `2 BPFO`, `3 BPFO` significant (its
+//!   `+-fr` sidebands, from a rotating load, are scored but not required);
+//! - inner race: a significant `k BPFI` (k = 1 or 2) with at least one significant
+//!   sideband of that harmonic at `+-fr` (the defect passing through a fixed load zone)
+//!   or `+-2fr` (a uniform, e.g. axial, load seen by a directional sensor: the
+//!   projection `cos phi` of the impact on the sensor axis makes the squared envelope
+//!   go as `cos^2 phi`, at `2 fr`; the paper's `fi +- 2fr`);
 //! - ball: a significant `k 2BSF` (k = 1 or 2) with at least one significant `+-FTF`
 //!   sideband of that harmonic.
 //!
 //! The score of a family is the sum of the weights of its significant lines (decades
 //! of significance); the verdict is the present family of highest score, `healthy` if
-//! none is present.
+//! none is present. A second family is reported present beside the strongest one only
+//! when its strongest harmonic reaches [`IdentifyOptions::secondary_ratio`] of the
+//! strongest family's (on a clean signal the dominant fault's lines and their
+//! intermodulation fill the spectrum, and a speed tolerance of a few percent can fit a
+//! weak comb of them to any family).
+//!
+//! **Resolution.** Two lines are told apart when they are at least two bins apart (the
+//! Hann main lobe's half-width). A record whose envelope spectrum has `df > fr/2`
+//! cannot separate the fault lines from their shaft-rate sidebands (nor, in general, the
+//! families from each other): the verdict is [`Verdict::Inconclusive`], with a note
+//! giving the record length needed. The ball family needs `df <= FTF/2` for its
+//! cage-rate sidebands; below that it is *not resolved* and never present.
 //!
 //! **Band.** By default the demodulation band is the fast kurtogram's best cell among
 //! those wide enough to carry the lines searched (bandwidth >= `2 (H f_max + f_mod)`,
@@ -76,6 +106,9 @@ pub enum Verdict {
     InnerRace,
     /// Rolling-element (ball) fault.
     Ball,
+    /// The record cannot tell the families apart (too short for the shaft speed);
+    /// [`Diagnosis::notes`] says why and how much signal is needed.
+    Inconclusive,
 }
 
 impl std::fmt::Display for Verdict {
@@ -85,6 +118,7 @@ impl std::fmt::Display for Verdict {
             Verdict::OuterRace => "outer_race",
             Verdict::InnerRace => "inner_race",
             Verdict::Ball => "ball",
+            Verdict::Inconclusive => "inconclusive",
         })
     }
 }
@@ -130,8 +164,16 @@ pub struct MatchedLine {
     pub snr: f64,
     /// False-alarm probability `min(1, M 2^{-r^2})`.
     pub p_false_alarm: f64,
-    /// Whether `p_false_alarm` is below the threshold.
+    /// Decades of significance `log10(1/P)` when significant, else 0 (computed in the
+    /// log domain, so it does not saturate where `P` underflows).
+    pub weight: f64,
+    /// Whether `p_false_alarm` is below the threshold, the peak lies within the line's
+    /// acceptance, and no nearer line of any family claims the same peak.
     pub significant: bool,
+    /// The label of the line that owns the spectral peak this one was found on, when
+    /// another line is nearer to it (one peak counts once).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub claimed_by: Option<String>,
 }
 
 /// The evidence for one family.
@@ -147,6 +189,9 @@ pub struct FamilyEvidence {
     pub score: f64,
     /// Whether the family's structure rule is met (see the module doc).
     pub present: bool,
+    /// Whether the record resolves the family's lines (see the module doc); a family
+    /// that is not resolved is never present.
+    pub resolved: bool,
     /// Harmonics and sidebands, in order.
     pub lines: Vec<MatchedLine>,
 }
@@ -170,6 +215,11 @@ pub struct IdentifyOptions {
     pub kurtogram: KurtogramOptions,
     /// Number of envelope-spectrum peaks reported.
     pub n_peaks: usize,
+    /// A second fault family is reported present beside the strongest one only when its
+    /// strongest carrier reaches this fraction of the strongest family's (default 0.2,
+    /// -14 dB in squared-envelope amplitude): weaker structures on a clean signal are
+    /// intermodulation of the dominant fault's line forest, not a second defect.
+    pub secondary_ratio: f64,
 }
 
 impl Default for IdentifyOptions {
@@ -183,6 +233,7 @@ impl Default for IdentifyOptions {
             fallback: true,
             kurtogram: KurtogramOptions::default(),
             n_peaks: 10,
+            secondary_ratio: 0.2,
         }
     }
 }
@@ -208,6 +259,8 @@ pub struct Diagnosis {
     pub peaks: Vec<Peak>,
     /// Number of bands evaluated.
     pub bands_tried: usize,
+    /// Why the verdict is inconclusive, or which family could not be resolved.
+    pub notes: Vec<String>,
     /// The squared-envelope spectrum of the band used (Hann window).
     #[serde(skip)]
     pub envelope_spectrum: Spectrum,
@@ -230,6 +283,31 @@ pub fn min_bandwidth(ff: &FaultFrequencies, harmonics: usize, tol: f64) -> f64 {
     2.0 * top * (1.0 + tol)
 }
 
+/// One expected line, before it is looked for.
+struct LineSpec {
+    label: String,
+    /// Expected frequency (Hz).
+    f: f64,
+    /// Search half-width (bins) around the expected bin.
+    hw: usize,
+    /// Largest distance (Hz) between the peak found and `f` for the line to count.
+    accept_hz: f64,
+    /// Bins the line could have come from, for its false-alarm probability.
+    m_bins: usize,
+    /// A harmonic of the family's base frequency (false: a sideband).
+    carrier: bool,
+}
+
+/// A line as looked for, with the spectral peak it sits on.
+struct Found {
+    line: MatchedLine,
+    /// Bin of the local maximum the line was found on.
+    peak_bin: Option<usize>,
+    /// `|found - expected| / accept_hz`.
+    distance: f64,
+    carrier: bool,
+}
+
 struct Evaluator<'a> {
     s: &'a Spectrum,
     tol: f64,
@@ -238,26 +316,34 @@ struct Evaluator<'a> {
 }
 
 impl Evaluator<'_> {
-    /// Looks for the maximum within `+-hw` bins of `f` (Hz); `m_bins` counts the bins the
-    /// line could have come from, for its false-alarm probability.
-    fn line(&self, label: String, f: f64, hw: usize, m_bins: usize) -> MatchedLine {
+    /// Looks for the largest bin within `+-hw` bins of `f`, climbs to the local maximum
+    /// it belongs to (a bin at the window's edge may be the flank of a neighbouring
+    /// line), and scores that peak against the local floor.
+    fn line(&self, spec: LineSpec) -> Found {
         let v = &self.s.values;
         let df = self.s.df;
-        let b = (f / df).round() as isize;
+        let b = (spec.f / df).round() as isize;
         let last = v.len() as isize - 2;
-        let lo = (b - hw as isize).max(1);
-        let hi = (b + hw as isize).min(last);
-        let none = MatchedLine {
-            label: label.clone(),
-            expected_hz: f,
-            found_hz: f,
-            amplitude: 0.0,
-            snr: 0.0,
-            p_false_alarm: 1.0,
-            significant: false,
+        let lo = (b - spec.hw as isize).max(1);
+        let hi = (b + spec.hw as isize).min(last);
+        let mut out = Found {
+            line: MatchedLine {
+                label: spec.label,
+                expected_hz: spec.f,
+                found_hz: spec.f,
+                amplitude: 0.0,
+                snr: 0.0,
+                p_false_alarm: 1.0,
+                weight: 0.0,
+                significant: false,
+                claimed_by: None,
+            },
+            peak_bin: None,
+            distance: f64::INFINITY,
+            carrier: spec.carrier,
         };
         if lo > hi {
-            return none;
+            return out;
         }
         let mut kb = lo as usize;
         for k in lo as usize..=hi as usize {
@@ -265,9 +351,14 @@ impl Evaluator<'_> {
                 kb = k;
             }
         }
-        let amp = v[kb];
+        while (kb as isize) < last && v[kb + 1] > v[kb] {
+            kb += 1;
+        }
+        while kb > 1 && v[kb - 1] > v[kb] {
+            kb -= 1;
+        }
         // local floor: median outside the search window
-        let ex = hw as isize + 2;
+        let ex = spec.hw as isize + 2;
         let mut w: Vec<f64> = Vec::with_capacity(2 * self.floor_half);
         let f0 = (b - ex - self.floor_half as isize).max(1);
         let f1 = (b + ex + self.floor_half as isize).min(last + 1);
@@ -277,47 +368,56 @@ impl Evaluator<'_> {
             }
         }
         if w.len() < 8 {
-            return none;
+            return out;
         }
         let mid = w.len() / 2;
         w.select_nth_unstable_by(mid, f64::total_cmp);
         let floor = w[mid];
         if floor.is_nan() || floor <= 0.0 {
-            return none;
+            return out;
         }
+        let amp = v[kb];
         let r = amp / floor;
-        let p = (m_bins.max(1) as f64 * (-r * r).exp2()).min(1.0);
-        MatchedLine {
-            label,
-            expected_hz: f,
-            found_hz: self.s.refine(kb),
-            amplitude: amp,
-            snr: r,
-            p_false_alarm: p,
-            significant: p < self.p_line,
-        }
+        // log10 P = log10(M 2^{-r^2}), kept in the log domain: on a clean (simulated)
+        // spectrum P underflows and a capped weight would make every line count the same
+        let log10_p = ((spec.m_bins.max(1) as f64).log10() - r * r * std::f64::consts::LOG10_2).min(0.0);
+        let found_hz = self.s.refine(kb);
+        out.distance = (found_hz - spec.f).abs() / spec.accept_hz;
+        out.peak_bin = Some(kb);
+        out.line.found_hz = found_hz;
+        out.line.amplitude = amp;
+        out.line.snr = r;
+        out.line.p_false_alarm = 10f64.powf(log10_p);
+        out.line.significant = log10_p < self.p_line.log10() && out.distance <= 1.0;
+        out.line.weight = if out.line.significant { -log10_p } else { 0.0 };
+        out
     }
 
-    fn weight(l: &MatchedLine) -> f64 {
-        if l.significant { -l.p_false_alarm.max(1e-300).log10() } else { 0.0 }
-    }
-
-    /// Joint speed-factor fit and lines of one family.
-    fn family(&self, family: Family, base: f64, modulation: f64, harmonics: usize) -> FamilyEvidence {
+    /// Joint speed-factor fit and lines of one family: carriers `k base`, sidebands
+    /// `k base +- m` for each modulation `m` of `mods`.
+    fn family(&self, family: Family, base: f64, mods: &[(f64, &str)], harmonics: usize) -> (FamilyEvidence, Vec<Found>) {
         let df = self.s.df;
         let fmax = self.s.frequency(self.s.values.len() - 2);
-        let (name, mname) = match family {
-            Family::OuterRace => ("BPFO", ""),
-            Family::InnerRace => ("BPFI", "fr"),
-            Family::Ball => ("2BSF", "FTF"),
-            Family::Shaft => ("fr", ""),
+        let name = match family {
+            Family::OuterRace => "BPFO",
+            Family::InnerRace => "BPFI",
+            Family::Ball => "2BSF",
+            Family::Shaft => "fr",
         };
+        let mod_max = mods.iter().map(|m| m.0).fold(0.0, f64::max);
         let hmax =
-            (1..=harmonics).take_while(|&h| h as f64 * base * (1.0 + self.tol) + modulation < fmax).last().unwrap_or(0);
-        let mut ev =
-            FamilyEvidence { family, base_hz: base, speed_factor: 1.0, score: 0.0, present: false, lines: vec![] };
+            (1..=harmonics).take_while(|&h| h as f64 * base * (1.0 + self.tol) + mod_max < fmax).last().unwrap_or(0);
+        let mut ev = FamilyEvidence {
+            family,
+            base_hz: base,
+            speed_factor: 1.0,
+            score: 0.0,
+            present: false,
+            resolved: true,
+            lines: vec![],
+        };
         if hmax == 0 || base <= 0.0 {
-            return ev;
+            return (ev, vec![]);
         }
         // bins of the +-tol window of harmonic h
         let m_bins = |h: usize| 2 * ((self.tol * h as f64 * base / df).ceil() as usize + 1) + 1;
@@ -328,12 +428,20 @@ impl Evaluator<'_> {
         let floors: Vec<f64> = (1..=hmax)
             .map(|h| {
                 let hw = (self.tol * h as f64 * base / df).ceil() as usize + 1;
-                let l = self.line(String::new(), h as f64 * base, hw, 1);
-                if l.snr > 0.0 { l.amplitude / l.snr } else { 0.0 }
+                let l = self.line(LineSpec {
+                    label: String::new(),
+                    f: h as f64 * base,
+                    hw,
+                    accept_hz: f64::INFINITY,
+                    m_bins: 1,
+                    carrier: true,
+                });
+                if l.line.snr > 0.0 { l.line.amplitude / l.line.snr } else { 0.0 }
             })
             .collect();
         let step = 0.5 * df / (hmax as f64 * base);
-        let nstep = (self.tol / step).ceil() as isize;
+        // |s - 1| <= tol exactly: the grid does not overshoot the tolerance
+        let nstep = (self.tol / step).floor() as isize;
         let mut best = (f64::NEG_INFINITY, 1.0);
         for i in -nstep..=nstep {
             let s = 1.0 + i as f64 * step;
@@ -350,30 +458,128 @@ impl Evaluator<'_> {
         }
         let s = best.1;
         ev.speed_factor = s;
+        // Acceptance: a carrier's expected position is known to a quarter bin (the s
+        // grid) and the peak's to half a bin (quantisation; the parabolic refinement of
+        // an isolated line is far better); a sideband's modulation may slip apart from
+        // the carrier by up to tol.
+        let mut found = Vec::new();
         for h in 1..=hmax {
             let f = s * h as f64 * base;
-            ev.lines.push(self.line(format!("{h}x{name}"), f, 1, m_bins(h)));
-            if modulation > 0.0 {
+            found.push(self.line(LineSpec {
+                label: format!("{h}x{name}"),
+                f,
+                hw: 1,
+                accept_hz: 0.75 * df,
+                m_bins: m_bins(h),
+                carrier: true,
+            }));
+            for &(m, mname) in mods {
                 for (sign, tag) in [(-1.0, "-"), (1.0, "+")] {
-                    let fm = f + sign * s * modulation;
+                    let fm = f + sign * s * m;
                     if fm > df {
-                        // sideband: +-2 bins (the modulation's own slip differs from the carrier's)
-                        ev.lines.push(self.line(format!("{h}x{name}{tag}{mname}"), fm, 2, 5));
+                        let accept_hz = 0.75 * df + self.tol * m;
+                        found.push(self.line(LineSpec {
+                            label: format!("{h}x{name}{tag}{mname}"),
+                            f: fm,
+                            hw: (accept_hz / df).ceil() as usize,
+                            accept_hz,
+                            m_bins: 2 * (accept_hz / df).ceil() as usize + 1,
+                            carrier: false,
+                        }));
                     }
                 }
             }
         }
-        ev.score = ev.lines.iter().map(Self::weight).sum();
-        let sig = |label: &str| ev.lines.iter().any(|l| l.label == label && l.significant);
-        ev.present = match family {
-            Family::OuterRace => sig("1xBPFO") && (sig("2xBPFO") || sig("3xBPFO")),
-            Family::InnerRace | Family::Ball => (1..=2.min(hmax)).any(|h| {
-                sig(&format!("{h}x{name}"))
-                    && (sig(&format!("{h}x{name}-{mname}")) || sig(&format!("{h}x{name}+{mname}")))
-            }),
-            Family::Shaft => sig("1xfr"),
-        };
-        ev
+        (ev, found)
+    }
+}
+
+/// Whether the family's structure rule (see the module doc) holds on its lines.
+fn structure_present(ev: &FamilyEvidence) -> bool {
+    let sig = |label: &str| ev.lines.iter().any(|l| l.label == label && l.significant);
+    let sig_prefix = |prefix: &str| ev.lines.iter().any(|l| l.significant && l.label.len() > prefix.len() && l.label.starts_with(prefix));
+    match ev.family {
+        Family::OuterRace => sig("1xBPFO") && (sig("2xBPFO") || sig("3xBPFO")),
+        Family::InnerRace => (1..=2).any(|h| sig(&format!("{h}xBPFI")) && sig_prefix(&format!("{h}xBPFI"))),
+        Family::Ball => (1..=2).any(|h| sig(&format!("{h}x2BSF")) && sig_prefix(&format!("{h}x2BSF"))),
+        Family::Shaft => sig("1xfr"),
+    }
+}
+
+/// Largest amplitude of a family's significant carriers (0 if none).
+fn carrier_level(e: &FamilyEvidence) -> f64 {
+    let name = match e.family {
+        Family::OuterRace => "BPFO",
+        Family::InnerRace => "BPFI",
+        Family::Ball => "2BSF",
+        Family::Shaft => "fr",
+    };
+    e.lines
+        .iter()
+        .filter(|l| l.significant && l.label.split_once('x').is_some_and(|(_, rest)| rest == name))
+        .map(|l| l.amplitude)
+        .fold(0.0, f64::max)
+}
+
+/// A second fault family is reported beside the strongest present one only when its
+/// carriers reach `ratio` times the strongest one's (see [`IdentifyOptions::secondary_ratio`]).
+fn secondary_families(families: &mut [FamilyEvidence], ratio: f64, notes: &mut Vec<String>) {
+    let Some(top) = families[..3].iter().filter(|e| e.present).max_by(|a, b| a.score.total_cmp(&b.score)) else {
+        return;
+    };
+    let (top_family, top_level) = (top.family, carrier_level(top));
+    for e in families[..3].iter_mut() {
+        if e.present && e.family != top_family {
+            let level = carrier_level(e);
+            if level < ratio * top_level {
+                e.present = false;
+                notes.push(format!(
+                    "{:?} lines found at {:.1} % of the {:?} carriers: below secondary_ratio = {ratio}, not reported \
+                     as a second fault",
+                    e.family,
+                    100.0 * level / top_level,
+                    top_family
+                ));
+            }
+        }
+    }
+}
+
+/// One spectral peak counts for one line: where several significant lines (of any
+/// family) sit on the same local maximum, the line whose expected frequency is nearest
+/// (relative to its acceptance) keeps it, a carrier before a sideband on ties; the
+/// others are marked not significant, with the owner's label.
+fn assign_peaks(fams: &mut [(FamilyEvidence, Vec<Found>)]) {
+    let mut owners: Vec<(usize, f64, bool, usize, usize)> = Vec::new(); // (bin, dist, sideband, fam, line)
+    for (fi, (_, lines)) in fams.iter().enumerate() {
+        for (li, f) in lines.iter().enumerate() {
+            let Some(pb) = f.peak_bin else { continue };
+            if !f.line.significant {
+                continue;
+            }
+            let cand = (pb, f.distance, !f.carrier, fi, li);
+            match owners.iter_mut().find(|o| o.0 == pb) {
+                Some(o) => {
+                    let better = cand.1 < o.1 - 1e-12 || ((cand.1 - o.1).abs() <= 1e-12 && !cand.2 && o.2);
+                    if better {
+                        *o = cand;
+                    }
+                }
+                None => owners.push(cand),
+            }
+        }
+    }
+    let labels: Vec<(usize, String)> = owners.iter().map(|o| (o.0, fams[o.3].1[o.4].line.label.clone())).collect();
+    for (fi, (_, lines)) in fams.iter_mut().enumerate() {
+        for (li, f) in lines.iter_mut().enumerate() {
+            let (Some(pb), true) = (f.peak_bin, f.line.significant) else { continue };
+            let o = owners.iter().position(|o| o.0 == pb).expect("every significant peak has an owner");
+            if (owners[o].3, owners[o].4) != (fi, li) {
+                f.line.significant = false;
+                f.line.weight = 0.0;
+                f.line.claimed_by = Some(labels[o].1.clone());
+            }
+        }
     }
 }
 
@@ -383,6 +589,7 @@ struct BandResult {
     families: Vec<FamilyEvidence>,
     verdict: Verdict,
     score: f64,
+    notes: Vec<String>,
 }
 
 fn evaluate(
@@ -393,16 +600,53 @@ fn evaluate(
     p_line: f64,
 ) -> Result<BandResult> {
     let spectrum = d.envelope_spectrum(&band, EnvelopeKind::Squared, Window::Hann)?;
-    let floor_half = ((0.5 * ff.shaft / spectrum.df).ceil() as usize).max(20);
+    let df = spectrum.df;
+    let floor_half = ((0.5 * ff.shaft / df).ceil() as usize).max(20);
     let ev = Evaluator { s: &spectrum, tol: opts.speed_tolerance, p_line, floor_half };
     let h = opts.harmonics;
-    let families = vec![
-        ev.family(Family::OuterRace, ff.bpfo, 0.0, h),
-        ev.family(Family::InnerRace, ff.bpfi, ff.shaft, h),
-        ev.family(Family::Ball, 2.0 * ff.bsf, ff.ftf, h),
-        ev.family(Family::Shaft, ff.shaft, 0.0, h),
+    let fr = ff.shaft;
+    let mut fams = vec![
+        ev.family(Family::OuterRace, ff.bpfo, &[(fr, "fr")], h),
+        ev.family(Family::InnerRace, ff.bpfi, &[(fr, "fr"), (2.0 * fr, "2fr")], h),
+        ev.family(Family::Ball, 2.0 * ff.bsf, &[(ff.ftf, "FTF")], h),
+        ev.family(Family::Shaft, fr, &[], h),
     ];
-    let mut verdict = Verdict::Healthy;
+    assign_peaks(&mut fams);
+    let mut notes = Vec::new();
+    // two lines are told apart when they are at least two bins apart (the Hann main
+    // lobe's half-width): the shaft-rate sidebands need df <= fr/2, the cage-rate ones
+    // of the ball family df <= FTF/2
+    let resolved = df <= 0.5 * fr;
+    if !resolved {
+        notes.push(format!(
+            "inconclusive: the envelope spectrum resolves df = {df:.3e} Hz (a record of {:.3e} s); telling the \
+             fault lines and their shaft-rate sidebands apart (fr = {fr:.3e} Hz) needs df <= fr/2, i.e. at least \
+             {:.3e} s of signal",
+            1.0 / df,
+            2.0 / fr
+        ));
+    } else if ff.ftf < 2.0 * df {
+        notes.push(format!(
+            "ball family not resolved: its cage-rate sidebands (FTF = {:.3} Hz) need df <= FTF/2 = {:.3} Hz, \
+             i.e. at least {:.3} s of signal (df = {df:.3} Hz here)",
+            ff.ftf,
+            0.5 * ff.ftf,
+            2.0 / ff.ftf
+        ));
+    }
+    let families: Vec<FamilyEvidence> = fams
+        .into_iter()
+        .map(|(mut e, lines)| {
+            e.lines = lines.into_iter().map(|f| f.line).collect();
+            e.score = e.lines.iter().map(|l| l.weight).sum();
+            e.resolved = resolved && (e.family != Family::Ball || ff.ftf >= 2.0 * df);
+            e.present = e.resolved && structure_present(&e);
+            e
+        })
+        .collect();
+    let mut families = families;
+    secondary_families(&mut families, opts.secondary_ratio, &mut notes);
+    let mut verdict = if resolved { Verdict::Healthy } else { Verdict::Inconclusive };
     let mut score = 0.0;
     for e in &families[..3] {
         if e.present && e.score > score {
@@ -414,7 +658,7 @@ fn evaluate(
             };
         }
     }
-    Ok(BandResult { band, spectrum, families, verdict, score })
+    Ok(BandResult { band, spectrum, families, verdict, score, notes })
 }
 
 /// Identifies a bearing fault in `signal` sampled at `fs` (Hz), for a bearing of
@@ -438,6 +682,9 @@ pub fn identify(
     if !(opts.speed_tolerance.is_finite() && opts.speed_tolerance >= 0.0 && opts.speed_tolerance < 0.2) {
         return Err(DiagError::arg("speed_tolerance", opts.speed_tolerance, "a fraction in [0, 0.2)"));
     }
+    if !(opts.secondary_ratio.is_finite() && (0.0..=1.0).contains(&opts.secondary_ratio)) {
+        return Err(DiagError::arg("secondary_ratio", opts.secondary_ratio, "a fraction in [0, 1]"));
+    }
     if !(opts.p_line > 0.0 && opts.p_line < 1.0) {
         return Err(DiagError::arg("p_line", opts.p_line, "a probability in (0, 1)"));
     }
@@ -457,11 +704,20 @@ pub fn identify(
             families: r.families,
             peaks,
             bands_tried: tried,
+            notes: r.notes,
             envelope_spectrum: r.spectrum,
             kurtogram: map,
         }
     };
     if let Some(b) = opts.band {
+        let need = min_bandwidth(&ff, opts.harmonics, opts.speed_tolerance);
+        if b.hi_hz - b.lo_hz < need {
+            return Err(DiagError::arg(
+                "band",
+                format!("{:.1}-{:.1} Hz ({:.1} Hz wide; {need:.1} Hz needed)", b.lo_hz, b.hi_hz, b.hi_hz - b.lo_hz),
+                "at least as wide as the envelope lines searched need: 2 (H f_max + f_mod)(1 + tol)",
+            ));
+        }
         let r = evaluate(&mut d, b, &ff, opts, opts.p_line)?;
         return Ok(finish(r, BandSource::User, None, 1));
     }
@@ -509,4 +765,73 @@ pub fn identify(
         Some(r) => finish(r, BandSource::Fallback, Some(k), tried),
         None => finish(r0, BandSource::Kurtogram, Some(k), tried),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spectrum::SpectrumKind;
+
+    /// A spectrum with a floor of 1 (and a deterministic +-10 % ripple so that the
+    /// median is well defined) and lines of the given heights at `(Hz, amplitude)`, on a
+    /// 1 Hz grid; each line is a three-bin Hann-like peak.
+    fn spectrum(lines: &[(f64, f64)]) -> Spectrum {
+        let mut v: Vec<f64> = (0..2000).map(|k| 1.0 + 0.1 * ((k as f64) * 0.7).sin()).collect();
+        for &(f, a) in lines {
+            let k = f.round() as usize;
+            v[k] += a;
+            v[k - 1] += 0.5 * a;
+            v[k + 1] += 0.5 * a;
+        }
+        Spectrum { df: 1.0, values: v, kind: SpectrumKind::Amplitude }
+    }
+
+    #[test]
+    fn a_peak_shared_by_two_families_goes_to_the_nearer_line() {
+        // BPFO = 100 Hz with harmonics; the ball family's 2BSF + FTF = 90.5 + 10 = 100.5 Hz
+        // lies within its sideband acceptance (0.75 df, no speed tolerance) of the BPFO
+        // peak.
+        let s = spectrum(&[(100.0, 50.0), (200.0, 50.0), (300.0, 50.0)]);
+        let ev = Evaluator { s: &s, tol: 0.0, p_line: 1e-3, floor_half: 20 };
+        let mut fams = vec![
+            ev.family(Family::OuterRace, 100.0, &[(25.0, "fr")], 3),
+            ev.family(Family::Ball, 90.5, &[(10.0, "FTF")], 3),
+        ];
+        let ball_sb = |f: &[(FamilyEvidence, Vec<Found>)]| {
+            f[1].1.iter().find(|l| l.line.label == "1x2BSF+FTF").map(|l| (l.line.significant, l.line.claimed_by.clone()))
+        };
+        // before the assignment the ball's sideband counts the BPFO peak as its own
+        assert_eq!(ball_sb(&fams), Some((true, None)));
+        assign_peaks(&mut fams);
+        assert_eq!(ball_sb(&fams), Some((false, Some("1xBPFO".to_string()))));
+        // the outer race keeps its line
+        assert!(fams[0].1[0].line.significant && fams[0].1[0].line.claimed_by.is_none());
+    }
+
+    #[test]
+    fn a_window_edge_on_a_neighbours_flank_is_not_a_line() {
+        // a strong line at 104 Hz; the search window of a line expected at 102 Hz (+-1
+        // bin) only sees its flank at 103 Hz: climbing leads to 104 Hz, outside the
+        // acceptance, so the line is not found
+        let s = spectrum(&[(104.0, 100.0)]);
+        let ev = Evaluator { s: &s, tol: 0.0, p_line: 1e-3, floor_half: 20 };
+        let f = ev.line(LineSpec { label: "x".into(), f: 102.0, hw: 1, accept_hz: 0.75, m_bins: 3, carrier: true });
+        assert_eq!(f.peak_bin, Some(104));
+        assert!(!f.line.significant);
+        // the same line expected at 104 Hz is found
+        let f = ev.line(LineSpec { label: "x".into(), f: 104.0, hw: 1, accept_hz: 0.75, m_bins: 3, carrier: true });
+        assert!(f.line.significant && f.line.weight > 100.0, "{:?}", f.line);
+    }
+
+    #[test]
+    fn weights_do_not_saturate_on_clean_spectra() {
+        // P underflows for both lines; their weights still order them by SNR
+        let s = spectrum(&[(100.0, 1e3), (200.0, 1e4)]);
+        let ev = Evaluator { s: &s, tol: 0.0, p_line: 1e-3, floor_half: 20 };
+        let w = |f: f64| {
+            ev.line(LineSpec { label: "x".into(), f, hw: 1, accept_hz: 0.75, m_bins: 3, carrier: true }).line.weight
+        };
+        let (a, b) = (w(100.0), w(200.0));
+        assert!(a > 300.0 && b > 50.0 * a, "{a} {b}");
+    }
 }

@@ -155,3 +155,42 @@ fn bad_arguments_name_the_field() {
     let e = identify(&x, 0.0, &mfpt(), 25.0, &IdentifyOptions::default()).unwrap_err().to_string();
     assert!(e.contains("fs"), "{e}");
 }
+
+#[test]
+fn short_record_is_inconclusive_with_the_length_needed() {
+    // 20 ms at fr = 25 Hz: df = 50 Hz > fr/2, no family can be told from its sidebands
+    let f = mfpt().frequencies(FR);
+    let x = impulse_train(&ImpulseTrain { duration: 0.02, ..base(f.bpfo * SLIP, 31) });
+    let d = verdict(&x);
+    assert_eq!(d.verdict, Verdict::Inconclusive, "{:#?}", d.families);
+    assert!(d.families.iter().all(|e| !e.present && !e.resolved));
+    let note = d.notes.join(" ");
+    assert!(note.contains("at least") && note.contains("8.000e-2 s"), "{note}");
+    // the same train over 1 s is resolved and called
+    assert_eq!(verdict(&impulse_train(&base(f.bpfo * SLIP, 31))).verdict, Verdict::OuterRace);
+}
+
+#[test]
+fn absurd_shaft_speeds_and_rates_are_named() {
+    let f = mfpt().frequencies(FR);
+    let x = impulse_train(&base(f.bpfo * SLIP, 32));
+    // far too slow a shaft for the record: inconclusive, not a confident verdict
+    let d = identify(&x, FS, &mfpt(), 1e-9, &IdentifyOptions::default()).unwrap();
+    assert_eq!(d.verdict, Verdict::Inconclusive);
+    // far too fast a shaft: the lines lie above fs/2
+    let e = identify(&x, FS, &mfpt(), 1e9, &IdentifyOptions::default()).unwrap_err().to_string();
+    assert!(e.contains("fs"), "{e}");
+    for fs in [1e300, f64::INFINITY, -1.0] {
+        let e = identify(&x, fs, &mfpt(), FR, &IdentifyOptions::default()).unwrap_err().to_string();
+        assert!(e.contains("`fs`"), "{e}");
+    }
+}
+
+#[test]
+fn a_band_too_narrow_for_the_lines_is_refused() {
+    let f = mfpt().frequencies(FR);
+    let x = impulse_train(&base(f.bpfo * SLIP, 33));
+    let opts = IdentifyOptions { band: Some(Band::new(6900.0, 7100.0)), ..Default::default() };
+    let e = identify(&x, FS, &mfpt(), FR, &opts).unwrap_err().to_string();
+    assert!(e.contains("`band`") && e.contains("needed"), "{e}");
+}

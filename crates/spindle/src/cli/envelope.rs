@@ -152,6 +152,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             });
             out["verdict"] = json!(d.verdict);
             out["families"] = json!(d.families);
+            out["notes"] = json!(d.notes);
             if args.kurtogram_map {
                 out["kurtogram"] = json!(d.kurtogram);
             }
@@ -177,6 +178,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 ff.bpfi
             );
             out!("verdict: {}", d.verdict);
+            for note in &d.notes {
+                out!("  note: {note}");
+            }
             for e in &d.families {
                 out!(
                     "  {:<10} score {:>7.1}  speed factor {:.4}  {}",
