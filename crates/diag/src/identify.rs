@@ -395,7 +395,13 @@ impl Evaluator<'_> {
 
     /// Joint speed-factor fit and lines of one family: carriers `k base`, sidebands
     /// `k base +- m` for each modulation `m` of `mods`.
-    fn family(&self, family: Family, base: f64, mods: &[(f64, &str)], harmonics: usize) -> (FamilyEvidence, Vec<Found>) {
+    fn family(
+        &self,
+        family: Family,
+        base: f64,
+        mods: &[(f64, &str)],
+        harmonics: usize,
+    ) -> (FamilyEvidence, Vec<Found>) {
         let df = self.s.df;
         let fmax = self.s.frequency(self.s.values.len() - 2);
         let name = match family {
@@ -497,7 +503,9 @@ impl Evaluator<'_> {
 /// Whether the family's structure rule (see the module doc) holds on its lines.
 fn structure_present(ev: &FamilyEvidence) -> bool {
     let sig = |label: &str| ev.lines.iter().any(|l| l.label == label && l.significant);
-    let sig_prefix = |prefix: &str| ev.lines.iter().any(|l| l.significant && l.label.len() > prefix.len() && l.label.starts_with(prefix));
+    let sig_prefix = |prefix: &str| {
+        ev.lines.iter().any(|l| l.significant && l.label.len() > prefix.len() && l.label.starts_with(prefix))
+    };
     match ev.family {
         Family::OuterRace => sig("1xBPFO") && (sig("2xBPFO") || sig("3xBPFO")),
         Family::InnerRace => (1..=2).any(|h| sig(&format!("{h}xBPFI")) && sig_prefix(&format!("{h}xBPFI"))),
@@ -798,7 +806,10 @@ mod tests {
             ev.family(Family::Ball, 90.5, &[(10.0, "FTF")], 3),
         ];
         let ball_sb = |f: &[(FamilyEvidence, Vec<Found>)]| {
-            f[1].1.iter().find(|l| l.line.label == "1x2BSF+FTF").map(|l| (l.line.significant, l.line.claimed_by.clone()))
+            f[1].1
+                .iter()
+                .find(|l| l.line.label == "1x2BSF+FTF")
+                .map(|l| (l.line.significant, l.line.claimed_by.clone()))
         };
         // before the assignment the ball's sideband counts the BPFO peak as its own
         assert_eq!(ball_sb(&fams), Some((true, None)));

@@ -9,6 +9,7 @@ extern crate self as spindle_dynamics;
 
 pub mod catalogue;
 pub mod cli;
+pub mod measurement;
 pub mod mesh;
 pub mod model;
 pub mod simulate;

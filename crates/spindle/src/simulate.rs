@@ -29,6 +29,7 @@ use newmark::{Integrator, NewmarkParams, NewtonOptions, Nonlinearity, Selection}
 use serde::{Deserialize, Serialize};
 
 use crate::catalogue::Catalogue;
+use crate::measurement::{CageTrack, NoiseSpec, SlipSpec};
 use crate::model::{ModelSpec, Point};
 use crate::system::{BearingLaw, SpindleSystem};
 
@@ -126,6 +127,12 @@ pub struct CaseSpec {
     /// Newmark gamma/beta/alpha: "average" (default) or an HHT alpha in [-1/3, 0].
     #[serde(default)]
     pub hht_alpha: Option<f64>,
+    /// Measurement noise added to the recorded signals (default: none).
+    #[serde(default)]
+    pub noise: Option<NoiseSpec>,
+    /// Cage slip of the Jones bearings (default: none, the kinematic cage speed).
+    #[serde(default)]
+    pub slip: Option<SlipSpec>,
 }
 
 fn default_dt() -> f64 {
@@ -197,6 +204,12 @@ impl CaseSpec {
                 return Err(format!("defects[{i}].position_deg = {} must be finite", d.position_deg));
             }
         }
+        if let Some(n) = &self.noise {
+            n.validate("noise")?;
+        }
+        if let Some(s) = &self.slip {
+            s.validate("slip")?;
+        }
         if self.outputs.is_empty() {
             return Err("outputs: at least one output point is needed".into());
         }
@@ -228,8 +241,7 @@ fn parse_dir(d: &str) -> Result<Dof, String> {
 pub struct BearingForces {
     sys: SpindleSystem,
     omega: f64,
-    cage_speed: Vec<f64>,
-    cage_phase: f64,
+    cages: Vec<CageTrack>,
     defects: Vec<Vec<Defect>>,
     outs: Vec<BearingOutput>,
     offsets: Vec<[f64; 5]>,
@@ -239,14 +251,7 @@ impl BearingForces {
     /// The nonlinearity of `sys` at spin speed `omega` (rad/s).
     pub fn new(sys: SpindleSystem, omega: f64, cage_phase: f64, defects: Vec<Vec<Defect>>) -> Self {
         let nb = sys.bearings.len();
-        let cage_speed = sys
-            .bearings
-            .iter()
-            .map(|b| match &b.law {
-                BearingLaw::Jones(brg) => brg.kinematics().cage_speed(omega, 0.0),
-                BearingLaw::Linear(_) => 0.0,
-            })
-            .collect();
+        let cages = Self::cage_tracks(&sys, omega, cage_phase, f64::INFINITY, None, 0);
         let outs = (0..nb).map(|b| sys.bearing_output(b)).collect();
         let offsets = sys
             .bearings
@@ -257,7 +262,39 @@ impl BearingForces {
                 o
             })
             .collect();
-        BearingForces { sys, omega, cage_speed, cage_phase, defects, outs, offsets }
+        BearingForces { sys, omega, cages, defects, outs, offsets }
+    }
+
+    /// The cage of every bearing over a run of `duration` (s), with `slip` (each
+    /// bearing's own random track, seeded from the slip's seed and the bearing's index).
+    fn cage_tracks(
+        sys: &SpindleSystem,
+        omega: f64,
+        cage_phase: f64,
+        duration: f64,
+        slip: Option<&SlipSpec>,
+        seed: u64,
+    ) -> Vec<CageTrack> {
+        sys.bearings
+            .iter()
+            .enumerate()
+            .map(|(b, s)| match &s.law {
+                BearingLaw::Jones(brg) => CageTrack::new(
+                    cage_phase,
+                    brg.kinematics().cage_speed(omega, 0.0),
+                    brg.n_balls(),
+                    duration,
+                    slip,
+                    seed.wrapping_add(b as u64),
+                ),
+                BearingLaw::Linear(_) => CageTrack::new(cage_phase, 0.0, 0, duration, None, 0),
+            })
+            .collect()
+    }
+
+    /// Lets the cages slip over a run of `duration` (s) (see [`crate::measurement`]).
+    pub fn set_slip(&mut self, slip: &SlipSpec, cage_phase: f64, duration: f64) {
+        self.cages = Self::cage_tracks(&self.sys, self.omega, cage_phase, duration, Some(slip), slip.seed);
     }
 
     /// The last evaluated output of bearing `b`.
@@ -285,7 +322,7 @@ impl Nonlinearity for BearingForces {
             }
             let op = OperatingPoint {
                 shaft_speed: self.omega,
-                cage_angle: self.cage_phase + self.cage_speed[b] * t,
+                cage_angle: self.cages[b].angle(t),
                 shaft_angle: self.omega * t,
             };
             let mut out = std::mem::replace(
@@ -351,6 +388,10 @@ pub struct Summary {
     pub bearing_frequencies_hz: Vec<(String, bearing_kinematics::FaultFrequencies)>,
     /// Static bearing loads (N, N m).
     pub static_bearing_forces: Vec<(String, [f64; 5])>,
+    /// Measurement noise added to the recorded signals, if any.
+    pub noise: Option<NoiseSpec>,
+    /// Cage slip, if any.
+    pub slip: Option<SlipSpec>,
 }
 
 /// A computed time response.
@@ -618,6 +659,9 @@ impl Simulation {
         let m_dim = 5 * sys.bearings.len();
 
         let mut nl = BearingForces::new(sys, omega, cage_phase, defects);
+        if let Some(slip) = &case.slip {
+            nl.set_slip(slip, cage_phase, duration);
+        }
         let mut f0 = vec![0.0; n];
         fill_force(&f_pre, &unb_dofs, s_dir, w_abs, 0.0, &mut f0);
         let state = integ.initial_state(&x0, &v0, 0.0, &f0, &mut nl)?;
@@ -664,6 +708,8 @@ impl Simulation {
                 columns,
                 bearing_frequencies_hz: freqs,
                 static_bearing_forces: static_forces,
+                noise: case.noise.clone(),
+                slip: case.slip.clone(),
             },
         })
     }
@@ -739,6 +785,13 @@ impl Simulation {
             }
         }
         self.run_time += t0.elapsed().as_secs_f64();
+        if let Some(noise) = self.summary.noise.clone() {
+            // t, then (disp, vel, acc) per probe, then the bearing columns
+            let mut kinds = vec![0u8];
+            kinds.extend(self.probes.iter().map(|&(_, q)| if q == 2 { 2 } else { 1 }));
+            kinds.resize(self.columns.len(), 0);
+            noise.apply(&mut self.data, &kinds, self.summary.sample_rate_hz);
+        }
         let mut summary = self.summary;
         summary.steps = self.done;
         summary.samples = self.data.len() / self.columns.len();

@@ -6,8 +6,9 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, Result, anyhow};
-use diag::{Band, EnvelopeKind, Family, IdentifyOptions, Verdict, Window};
+use diag::{EnvelopeKind, Family, IdentifyOptions, Verdict, Window};
 use spindle_dynamics::catalogue::Catalogue;
+use spindle_dynamics::measurement::{NoiseSpec, SlipSpec};
 use spindle_dynamics::simulate::{CaseSpec, Response, RunOptions, run_case};
 
 use super::{Ctx, Row};
@@ -23,42 +24,125 @@ const CASES: &[(&str, &[Verdict], &str)] = &[
     ("outer-inner.toml", &[Verdict::OuterRace, Verdict::InnerRace], "outer_inner"),
 ];
 
+/// How a case is run: the time step, and whether the record is made to look measured:
+/// an accelerometer noise floor of 1e-3 (m/s^2)/sqrt(Hz) (about 100 ug/sqrt(Hz), a
+/// general-purpose IEPE accelerometer with its conditioning: 0.16 m/s^2 RMS at the
+/// 50 kHz output rate, against 0.02 m/s^2 of the healthy and ~10 m/s^2 of the defective
+/// spindles' nose acceleration), and 1.5 % cage-slip jitter with a 1 % mean slip.
+#[derive(Clone, Copy, PartialEq)]
+struct Variant {
+    tag: &'static str,
+    dt: Option<f64>,
+    measured: bool,
+}
+
+const PLAIN: Variant = Variant { tag: "dt 10 us", dt: None, measured: false };
+const FINE: Variant = Variant { tag: "dt 5 us", dt: Some(5e-6), measured: false };
+const MEASURED: Variant = Variant { tag: "accelerometer noise + slip 1.5 %", dt: None, measured: true };
+
 struct Run {
     name: &'static str,
     expected: &'static [Verdict],
+    variant: Variant,
     resp: Response,
+}
+
+/// The variants and the run duration (s): quick 0.2 s, full 1.0 s (every diagnosis
+/// duration, 0.2, 0.5 and 1.0 s, is a prefix of the one run: same start, same dynamics).
+fn plan(ctx: &Ctx) -> (Vec<Variant>, f64) {
+    if ctx.quick { (vec![PLAIN, MEASURED], 0.2) } else { (vec![PLAIN, FINE, MEASURED], 1.0) }
 }
 
 fn run_all(ctx: &Ctx) -> Result<Vec<Run>> {
     let cat = Catalogue::builtin();
-    let duration = if ctx.quick { Some(0.2) } else { None };
-    // the cases are independent and each one is sequential: two at a time on two cores
-    let results: Vec<Result<Run>> = std::thread::scope(|s| {
-        let chunks: Vec<Vec<&(&str, &[Verdict], &str)>> =
-            vec![CASES.iter().step_by(2).collect(), CASES.iter().skip(1).step_by(2).collect()];
-        let handles: Vec<_> = chunks
-            .into_iter()
-            .map(|chunk| {
-                let cat = &cat;
+    let (variants, duration) = plan(ctx);
+    let jobs: Vec<(&(&str, &[Verdict], &str), Variant)> =
+        variants.iter().flat_map(|v| CASES.iter().map(move |c| (c, *v))).collect();
+    // the runs are independent and each one is sequential: a shared queue, one worker
+    // per core (results are bit-identical whatever the order)
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let workers = std::thread::available_parallelism().map_or(2, |n| n.get()).min(jobs.len());
+    let results: Vec<(usize, Result<Run>)> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..workers)
+            .map(|_| {
+                let (cat, jobs, next) = (&cat, &jobs, &next);
                 s.spawn(move || {
-                    chunk
-                        .into_iter()
-                        .map(|(file, expected, name)| {
-                            let path: PathBuf = ctx.data(&format!("cases/{file}"));
-                            let case = CaseSpec::load(&path)?;
-                            let resp = run_case(&case, &path, cat, RunOptions { duration, ..Default::default() })
-                                .with_context(|| format!("case {file}"))?;
-                            Ok(Run { name, expected, resp })
-                        })
-                        .collect::<Vec<_>>()
+                    let mut out = Vec::new();
+                    loop {
+                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        let Some(&((file, expected, name), variant)) = jobs.get(i) else { break };
+                        out.push((i, run_one(ctx, cat, file, expected, name, variant, duration)));
+                    }
+                    out
                 })
             })
             .collect();
         handles.into_iter().flat_map(|h| h.join().expect("case thread panicked")).collect()
     });
-    let mut runs: Vec<Run> = results.into_iter().collect::<Result<_>>()?;
-    runs.sort_by_key(|r| CASES.iter().position(|c| c.2 == r.name));
-    Ok(runs)
+    let mut results = results;
+    results.sort_by_key(|r| r.0);
+    results.into_iter().map(|r| r.1).collect()
+}
+
+fn run_one(
+    ctx: &Ctx,
+    cat: &Catalogue,
+    file: &str,
+    expected: &'static [Verdict],
+    name: &'static str,
+    variant: Variant,
+    duration: f64,
+) -> Result<Run> {
+    let path: PathBuf = ctx.data(&format!("cases/{file}"));
+    let mut case = CaseSpec::load(&path)?;
+    if variant.measured {
+        case.noise = Some(NoiseSpec { snr_db: None, acc_density: Some(1e-3), seed: 7 });
+        case.slip = Some(SlipSpec { jitter: 0.015, mean: 0.01, seed: 11 });
+    }
+    let opts = RunOptions { duration: Some(duration), dt: variant.dt, ..Default::default() };
+    let resp = run_case(&case, &path, cat, opts).with_context(|| format!("case {file} ({})", variant.tag))?;
+    Ok(Run { name, expected, variant, resp })
+}
+
+/// The diagnosis settings: a noise-free, slip-free record needs no speed tolerance
+/// beyond the peak refinement (0.5 %) and no cepstral pre-whitening (on a noise-free
+/// signal it lifts the round-off floor to the level of real lines); a record made to
+/// look measured is diagnosed exactly as a measured one, with the defaults.
+fn diagnosis_options(v: Variant) -> IdentifyOptions {
+    if v.measured {
+        IdentifyOptions::default()
+    } else {
+        IdentifyOptions { prewhiten: false, speed_tolerance: 0.005, ..IdentifyOptions::default() }
+    }
+}
+
+/// Whether a diagnosis is right for a case: its verdict, and for the combined case both
+/// families present; and no fault family present that the case does not contain.
+fn diagnosis_ok(d: &diag::Diagnosis, expected: &[Verdict]) -> bool {
+    let fam = |v: &Verdict| match v {
+        Verdict::OuterRace => Some(Family::OuterRace),
+        Verdict::InnerRace => Some(Family::InnerRace),
+        Verdict::Ball => Some(Family::Ball),
+        _ => None,
+    };
+    let wanted: Vec<Family> = expected.iter().filter_map(fam).collect();
+    let verdict_ok = if expected.len() == 1 { d.verdict == expected[0] } else { expected.contains(&d.verdict) };
+    let families_ok = [Family::OuterRace, Family::InnerRace, Family::Ball]
+        .iter()
+        .all(|f| d.family(*f).is_some_and(|e| e.present) == wanted.contains(f));
+    verdict_ok && families_ok
+}
+
+/// The verdict is one of `expected` and no fault family outside the case is present.
+fn diagnosis_ok_one_of(d: &diag::Diagnosis, expected: &[Verdict]) -> bool {
+    let outside = [
+        (Family::OuterRace, Verdict::OuterRace),
+        (Family::InnerRace, Verdict::InnerRace),
+        (Family::Ball, Verdict::Ball),
+    ]
+    .iter()
+    .any(|(f, v)| !expected.contains(v) && d.family(*f).is_some_and(|e| e.present));
+    expected.contains(&d.verdict) && !outside
 }
 
 /// Times (s) at which `k` drops: it falls below `median - 0.25 (median - min)` after
@@ -132,6 +216,9 @@ fn pulse_rate(t: &[f64], k: &[f64], fmin: f64, fmax: f64) -> f64 {
     best.0
 }
 
+/// Lengths of record (s) each run is diagnosed on (those not longer than the run).
+const DIAGNOSIS_DURATIONS: [f64; 3] = [0.2, 0.5, 1.0];
+
 /// The rows.
 pub fn rows(ctx: &Ctx) -> Result<Vec<Row>> {
     let runs = run_all(ctx)?;
@@ -148,7 +235,7 @@ pub fn rows(ctx: &Ctx) -> Result<Vec<Row>> {
         let fr = s.speed_rpm / 60.0;
         let ff = geom.frequencies(fr);
         rows.push(Row::check(
-            format!("{}: run", run.name),
+            format!("{} [{}]: run", run.name, run.variant.tag),
             format!(
                 "{} steps, {:.2} s wall, real-time factor {:.3}, Newton max {} it, max residual {:.1e} m",
                 s.steps, s.run_time_s, s.real_time_factor, s.max_newton_iterations, s.max_residual
@@ -156,38 +243,52 @@ pub fn rows(ctx: &Ctx) -> Result<Vec<Row>> {
             "finite signals",
             acc.iter().chain(&kyy).all(|v| v.is_finite()),
         ));
-        // ---- diagnosis of the nose acceleration --------------------------------------
-        // A simulated signal has no slip (the cage turns at the kinematic speed of
-        // eq. 7 by construction) and no measurement noise: the speed tolerance is the
-        // resolution's business alone (0.5 % covers the parabolic peak refinement), and
-        // cepstral pre-whitening is off, since on a noise-free signal it would lift the
-        // round-off floor to the level of real lines.
-        let opts = IdentifyOptions { prewhiten: false, speed_tolerance: 0.005, ..IdentifyOptions::default() };
-        let d = diag::identify(&acc, fs, &geom, fr, &opts)?;
-        let present: Vec<String> =
-            d.families.iter().filter(|f| f.present).map(|f| format!("{:?} ({:.1})", f.family, f.score)).collect();
-        let ok = if run.expected.len() == 1 {
-            d.verdict == run.expected[0]
-        } else {
-            // both defects: both families must carry evidence
-            run.expected.iter().all(|v| {
-                let fam = if *v == Verdict::OuterRace { Family::OuterRace } else { Family::InnerRace };
-                d.family(fam).is_some_and(|e| e.present)
-            })
-        };
-        rows.push(Row::check(
-            format!("{}: envelope diagnosis of the nose y acceleration", run.name),
-            format!(
-                "verdict {}, band {:.0}-{:.0} Hz ({:?}), families present: [{}]",
-                d.verdict,
-                d.band.lo_hz,
-                d.band.hi_hz,
-                d.band_source,
-                present.join(", ")
-            ),
-            format!("{:?}", run.expected.iter().map(|v| v.to_string()).collect::<Vec<_>>()),
-            ok,
-        ));
+        // ---- diagnosis of the nose acceleration, on every prefix of the record -------
+        let opts = diagnosis_options(run.variant);
+        let mut d_full = None;
+        for &dur in DIAGNOSIS_DURATIONS.iter().filter(|&&d| d <= s.duration + 0.5 / fs) {
+            let n = ((dur * fs).round() as usize).min(acc.len());
+            let d = diag::identify(&acc[..n], fs, &geom, fr, &opts)?;
+            // A measured-looking 0.2 s record of the combined case cannot show its inner
+            // race: at df = 5 Hz the inner family's fi - 2fr sideband lies 5.7 Hz (1.1
+            // bins) from BPFO, and the slip smears its fi + 2fr one into the noise; from
+            // 0.5 s on both families are found. That row asks for the right verdict and
+            // no family outside the case, and says so.
+            let limit = run.variant.measured && run.expected.len() > 1 && dur < 0.5;
+            let present: Vec<String> =
+                d.families.iter().filter(|f| f.present).map(|f| format!("{:?} ({:.3e})", f.family, f.score)).collect();
+            rows.push(Row::check(
+                format!("{} [{}, {dur} s]: envelope diagnosis of the nose y acceleration", run.name, run.variant.tag),
+                format!(
+                    "verdict {}, band {:.0}-{:.0} Hz ({:?}), families present: [{}]",
+                    d.verdict,
+                    d.band.lo_hz,
+                    d.band.hi_hz,
+                    d.band_source,
+                    present.join(", ")
+                ),
+                if limit {
+                    format!(
+                        "one of {:?}, no other fault family (resolution limit at 0.2 s with slip, see the report)",
+                        run.expected.iter().map(|v| v.to_string()).collect::<Vec<_>>()
+                    )
+                } else {
+                    format!(
+                        "{:?}, no other fault family",
+                        run.expected.iter().map(|v| v.to_string()).collect::<Vec<_>>()
+                    )
+                },
+                if limit { diagnosis_ok_one_of(&d, run.expected) } else { diagnosis_ok(&d, run.expected) },
+            ));
+            d_full = Some(d);
+        }
+        let d = d_full.ok_or_else(|| anyhow!("{}: record shorter than 0.2 s", run.name))?;
+        if run.variant != PLAIN {
+            if run.variant.measured {
+                measured_figures(ctx, run, &t, &acc, &d)?;
+            }
+            continue;
+        }
         // ---- stiffness history ---------------------------------------------------------
         let (kmin, kmax) = kyy.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
         let drops = drop_times(&t, &kyy);
@@ -252,7 +353,7 @@ pub fn rows(ctx: &Ctx) -> Result<Vec<Row>> {
             }
             _ => {}
         }
-        figures(ctx, run.name, &t, &acc, &kyy, fs, &d.band, &ff)?;
+        figures(ctx, run.name, &t, &acc, &kyy, fs, &d, &ff)?;
     }
     Ok(rows)
 }
@@ -282,9 +383,10 @@ fn figures(
     acc: &[f64],
     kyy: &[f64],
     fs: f64,
-    band: &Band,
+    d: &diag::Diagnosis,
     ff: &bearing_kinematics::FaultFrequencies,
 ) -> Result<()> {
+    let band = &d.band;
     let n = t.iter().position(|&v| v > 0.2).unwrap_or(t.len());
     line_plot(
         &ctx.out_dir.join(format!("paper_{name}_acceleration.png")),
@@ -326,7 +428,10 @@ fn figures(
     line_plot(
         &ctx.out_dir.join(format!("paper_{name}_envelope.png")),
         &Figure {
-            title: &format!("{name}: envelope spectrum, band {:.0}-{:.0} Hz", band.lo_hz, band.hi_hz),
+            title: &format!(
+                "{name}: envelope spectrum, band {:.0}-{:.0} Hz, verdict {}",
+                band.lo_hz, band.hi_hz, d.verdict
+            ),
             x_label: "frequency (Hz)",
             y_label: "amplitude (m/s^2)",
             series: vec![Series { label: "envelope", x: &f, y: &es.values }],
@@ -336,4 +441,50 @@ fn figures(
         },
     )?;
     Ok(())
+}
+
+/// The squared-envelope spectrum that a record made to look measured was diagnosed on,
+/// with the verdict in the title.
+fn measured_figures(ctx: &Ctx, run: &Run, t: &[f64], acc: &[f64], d: &diag::Diagnosis) -> Result<()> {
+    let es = &d.envelope_spectrum;
+    let f: Vec<f64> = (0..es.values.len()).map(|k| es.frequency(k)).collect();
+    let ff = &d.fault_frequencies;
+    let mut markers = vec![(ff.shaft, "fr".to_string())];
+    if run.name.contains("outer") {
+        markers.extend((1..=3).map(|k| (k as f64 * ff.bpfo, format!("{k}fo"))));
+    }
+    if run.name.contains("inner") {
+        markers.extend([(ff.bpfi, "fi".to_string()), (2.0 * ff.bpfi, "2fi".to_string())]);
+    }
+    line_plot(
+        &ctx.out_dir.join(format!("paper_{}_measured_envelope.png", run.name)),
+        &Figure {
+            title: &format!(
+                "{} with accelerometer noise (1e-3 (m/s^2)/sqrt(Hz)) and slip (1.5 %): squared envelope, band {:.0}-{:.0} Hz, verdict {}",
+                run.name, d.band.lo_hz, d.band.hi_hz, d.verdict
+            ),
+            x_label: "frequency (Hz)",
+            y_label: "squared-envelope amplitude (whitened units^2)",
+            series: vec![Series { label: "squared envelope", x: &f, y: &es.values }],
+            markers,
+            log_y: false,
+            x_range: Some((2.0 * es.df, 600.0)),
+        },
+    )?;
+    let n = t.iter().position(|&v| v > 0.2).unwrap_or(t.len());
+    line_plot(
+        &ctx.out_dir.join(format!("paper_{}_measured_acceleration.png", run.name)),
+        &Figure {
+            title: &format!(
+                "{} with accelerometer noise (1e-3 (m/s^2)/sqrt(Hz)) and slip (1.5 %): nose acceleration, y",
+                run.name
+            ),
+            x_label: "time (s)",
+            y_label: "acceleration (m/s^2)",
+            series: vec![Series { label: "a_y", x: &t[..n], y: &acc[..n] }],
+            markers: vec![],
+            log_y: false,
+            x_range: None,
+        },
+    )
 }
