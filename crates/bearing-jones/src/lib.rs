@@ -55,8 +55,56 @@
 //!
 //! *Unknowns and solver*: two per ball (`X1`, `X2`); Newton with the analytic 2x2
 //! Jacobian, backtracking line search, warm start from [`BearingState`], then cold
-//! start and speed continuation as fallbacks. A ball that loses a contact carries zero
-//! load there; at speed the centrifugal force keeps it on the outer race.
+//! start; then a bracketed fallback that always converges; then speed continuation. A
+//! ball that loses a contact carries zero load there; at speed the centrifugal force
+//! keeps it on the outer race. A ball's residual is converged below `1e-13 F_ref`
+//! (`F_ref` the inner-contact load at a deflection of `1e-3 D`), or below `1e-11` of its
+//! own loads for a nearly unloaded ball.
+//!
+//! *Why a fallback, and which.* Instrumenting the per-ball Newton on the shipped model's
+//! failure (`spindle modal data/spindles/reference.toml --speed 1`: B3, ball 0, at the
+//! first static iterate, the rings of the spring-preloaded pair exactly at zero-load
+//! contact) showed that the friction cap of the gyroscopic traction is not the cause:
+//! the failure is the same with the gyroscopic moment off and with `mu = 0` or
+//! infinite. The cause is the Hertz contact's onset: with no interference, a ball at
+//! low speed is held only by its centrifugal force `F_c ~ speed^2` (hence a residual
+//! growing as `speed^2`). Its equilibrium wedges it between the races: it slides along
+//! the outer groove by `s` until the interference `~ s^2` with the inner race, a load
+//! `Q ~ s^3` and a turn of the contact normals `~ s` balance the tangential part of
+//! `F_c`, a restoring force `~ s^4` (so `Q ~ F_c^(3/4)`). At the start `dQ/d delta =
+//! 1.5 K delta^0.5` vanishes on both contacts, the Jacobian is singular, and Newton's
+//! steps creep by 1e-11 m towards a root 1e-7 m away. Smoothing the friction cap would
+//! not touch this, and a line search on the same Newton directions creeps as well; a
+//! bracketed search does not care about the degeneracy. The fallback therefore
+//! brackets: in polar coordinates `X = rho (sin th, cos th)` about the outer groove
+//! centre, the radial balance is monotone in `rho` (the outer load grows, the inner
+//! falls) and is solved by safeguarded Newton in a bracket; the remaining tangential
+//! residual `g(th)` falls through zero at the equilibrium (at zero speed it is minus
+//! the derivative of the quasi-convex reduced elastic potential), and a bracket in `th`
+//! from the line of groove centres, refined by Illinois regula falsi with bisection
+//! steps, closes on it. The result is polished by Newton. The equations themselves are
+//! unchanged (no smoothing), so results where Newton converged are unchanged to the
+//! last bit, and the analytic tangent is that of the same equations.
+//!
+//! *Raceway extent.* The grooves are full tori in the geometry, but an angular-contact
+//! ring has its raceway on the thrust side (the outer ring's counterbore is the low
+//! shoulder): a contact whose angle is below `-alpha_0` (the mirror of the nominal
+//! angle) or beyond 90 degrees (the half of the torus off the ring) is open. Rings
+//! pulled apart by more than the clearance `2 A0 sin(alpha_0)` therefore separate (zero
+//! load) instead of pinching each ball between the reverse flanks of the tori (the
+//! source of the -3.8 MN of a B7010C pulled apart by 1 mm). A deep-groove bearing
+//! (`alpha_0 = 0`) keeps both flanks.
+//!
+//! *Admissible inputs* ([`Bearing::check_displacement`], [`Bearing::check_speed`],
+//! checked by [`Bearing::evaluate`]): translations up to `A0 = (f_i + f_o - 1) D` (the
+//! distance of the groove curvature centres: 4 % of the ball for f = 0.52; beyond it
+//! the groove geometry is left, overloaded or separated), tilts up to `A0 / R` (the
+//! same axial travel at the groove radius), speeds up to [`MAX_SPEED_MULTIPLE`] times
+//! the limiting speed `n d_m = `[`LIMITING_SPEED_FACTOR`]. Contact stress:
+//! [`Bearing::check_contact_pressure`] flags a maximum Hertz pressure above
+//! [`STATIC_PRESSURE_LIMIT`] (4.2 GPa, ISO 76) and refuses one above
+//! [`DESTRUCTIVE_PRESSURE`] (6.2 GPa, ten times the ISO permanent deformation); a
+//! B7010C reaches them at about 105 um and 185 um of axial displacement.
 //!
 //! *Ring forces and tangent*: see [`Bearing::evaluate`].
 //!
@@ -78,7 +126,10 @@ mod preload;
 mod types;
 
 pub use error::BearingError;
-pub use model::{BallOutput, Bearing, BearingOutput, BearingState, DEFAULT_TRACTION_LIMIT};
+pub use model::{
+    BallOutput, Bearing, BearingOutput, BearingState, ContactPressure, DEFAULT_TRACTION_LIMIT, DESTRUCTIVE_PRESSURE,
+    LIMITING_SPEED_FACTOR, MAX_SPEED_MULTIPLE, STATIC_PRESSURE_LIMIT,
+};
 pub use preload::{PureAxial, pure_axial, pure_axial_displacement, solve_axial_displacement};
 pub use types::{BearingType, DEFAULT_DEFECT_DEPTH, Defect, Elastic, OperatingPoint, Race, RaceControl};
 

@@ -13,6 +13,48 @@ type M2 = Matrix2<f64>;
 /// gyroscopic moment (see [`Bearing::with_traction_limit`]).
 pub const DEFAULT_TRACTION_LIMIT: f64 = 0.1;
 
+/// Speed factor `n d_m` (rpm times mm) of the limiting speed, [`Bearing::limiting_speed`]:
+/// 2.0e6 mm/min, the catalogue limiting speed of oil-lubricated spindle bearings of the
+/// 70xx C series (e.g. 34 000 rpm for a 7010 C, d_m = 65 mm: n d_m = 2.2e6; steel
+/// balls ~2.0e6, hybrids ~2.4e6 with oil-air).
+pub const LIMITING_SPEED_FACTOR: f64 = 2.0e6;
+
+/// Multiple of the limiting speed above which an evaluation is refused
+/// ([`Bearing::max_speed`]): twice the limiting speed, `n d_m` = 4e6 mm/min, is beyond
+/// any ball bearing in service (the fastest hybrid spindle bearings reach ~3.5e6), and
+/// there the cage and lubricant, which the model does not describe, fail first.
+pub const MAX_SPEED_MULTIPLE: f64 = 2.0;
+
+/// Maximum Hertz contact pressure (Pa) above which a state is flagged: 4.2 GPa, the
+/// ISO 76 reference of the static load rating of ball bearings (a permanent
+/// deformation of the ball and raceway of 1e-4 of the ball diameter).
+pub const STATIC_PRESSURE_LIMIT: f64 = 4.2e9;
+
+/// Maximum Hertz contact pressure (Pa) above which a state is physically destroyed
+/// ([`Bearing::check_contact_pressure`] refuses it): 6.2 GPa. The permanent deformation
+/// grows as `Q^2`, i.e. as `p^6` (Palmgren), so 4.2 GPa x 10^(1/6) = 6.2 GPa leaves a dent
+/// ten times the ISO 76 tolerable one (1e-3 D): the raceways are brinelled, and Hertz'
+/// elastic theory no longer describes the contact.
+pub const DESTRUCTIVE_PRESSURE: f64 = 6.2e9;
+
+/// The most loaded contact of an evaluation, [`Bearing::max_contact_pressure`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactPressure {
+    /// Maximum Hertz pressure `3 Q / (2 pi a b)` (Pa).
+    pub pressure: f64,
+    /// Ball index.
+    pub ball: usize,
+    /// The raceway of that contact.
+    pub race: Race,
+}
+
+/// The point `rho (sin th, cos th)`.
+#[inline(always)]
+fn polar(th: f64, rho: f64) -> V2 {
+    let (sn, cs) = th.sin_cos();
+    V2::new(sn, cs) * rho
+}
+
 /// A Jones bearing ready for evaluation: the type's constants, precomputed.
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -45,6 +87,10 @@ pub struct Bearing {
     r_race_inner: f64,
     traction_mu: f64,
     gyroscopic: bool,
+    /// `sin` of the lowest contact angle at which a raceway exists (the reverse-flank
+    /// limit `-alpha_0` of an angular-contact bearing; `-2`, no limit, for a deep-groove
+    /// bearing with `alpha_0 = 0`).
+    min_sin: f64,
     /// Force scale of the convergence test: the inner-contact load at a deflection
     /// of 1e-3 D (N).
     force_scale: f64,
@@ -195,6 +241,7 @@ impl Bearing {
             r_race_inner: 0.5 * (dm - d * a0.cos()),
             traction_mu: DEFAULT_TRACTION_LIMIT,
             gyroscopic: true,
+            min_sin: if a0 > 0.0 { -a0.sin() } else { -2.0 },
             force_scale: (hertz_inner.stiffness * (1e-3 * d).powf(1.5)).max(1.0),
         })
     }
@@ -326,12 +373,21 @@ impl Bearing {
     /// Returns `h = Q n + c t` (`n = v/|v|`, `t = (n_2, -n_1)`, `c` the traction) and
     /// `G = dh/dv = kq n n^T + (Q/|v|) P + (dc/dQ) kq t n^T + (c/|v|) J P`
     /// (`P = I - n n^T`, `J = [[0, 1], [-1, 0]]`, `kq = dQ/d delta`).
+    ///
+    /// A contact whose angle lies below the reverse-flank limit (`n_1 < min_sin`) is
+    /// open: the model's grooves are full tori, but an angular-contact ring has its
+    /// raceway on the thrust side only (the outer ring's counterbore, the low shoulder),
+    /// so rings pulled apart by more than the clearance `2 A0 sin(alpha_0)` separate
+    /// instead of pinching the balls between the reverse flanks of the tori. Nor is a
+    /// contact whose normal points radially inwards (`n_2 <= 0`, beyond 90 degrees) on
+    /// any raceway: that half of the torus lies off the ring, in the bearing's bore or
+    /// beyond its outer shoulder.
     #[inline(always)]
-    fn contact(hz: &HertzContact, v: V2, gap: f64, traction: f64, mu: f64) -> ContactEval {
+    fn contact(hz: &HertzContact, v: V2, gap: f64, traction: f64, mu: f64, min_sin: f64) -> ContactEval {
         let dist = v.norm();
         let n = if dist > 0.0 { v / dist } else { V2::new(0.0, 1.0) };
         let delta = dist - gap;
-        if delta <= 0.0 || dist <= 0.0 {
+        if delta <= 0.0 || dist <= 0.0 || n.x < min_sin || n.y <= 0.0 {
             return ContactEval { h: V2::zeros(), g: M2::zeros(), q: 0.0, dist, n };
         }
         let sd = delta.sqrt();
@@ -349,8 +405,8 @@ impl Bearing {
     /// contacts.
     #[inline(always)]
     fn residual(&self, x: V2, a: V2, gaps: (f64, f64), env: &BallEnv, scale: f64) -> (V2, ContactEval, ContactEval) {
-        let ci = Self::contact(&self.hertz_inner, a - x, gaps.0, env.ti * scale, self.traction_mu);
-        let co = Self::contact(&self.hertz_outer, x, gaps.1, env.to * scale, self.traction_mu);
+        let ci = Self::contact(&self.hertz_inner, a - x, gaps.0, env.ti * scale, self.traction_mu, self.min_sin);
+        let co = Self::contact(&self.hertz_outer, x, gaps.1, env.to * scale, self.traction_mu, self.min_sin);
         let r = ci.h - co.h + V2::new(0.0, env.fc * scale);
         (r, ci, co)
     }
@@ -375,6 +431,15 @@ impl Bearing {
         dir * (gaps.1 + delta_o)
     }
 
+    /// Convergence level of a ball's force residual (N): `1e-13 F_ref`, or, for a ball
+    /// whose loads `Q_i + Q_o + F_c` are below `1e-2 F_ref` (a ball nearly unloaded, at
+    /// the onset of contact at low speed), `1e-11` of its loads, so that such a ball's
+    /// equilibrium is as accurate relative to its own loads as a loaded ball's.
+    #[inline(always)]
+    fn force_tolerance(&self, qi: f64, qo: f64, fc: f64) -> f64 {
+        (1e-13 * self.force_scale).min(1e-11 * (qi + qo + fc))
+    }
+
     /// Damped Newton on one ball from `x`, forces scaled by `scale` (continuation).
     ///
     /// Each iteration first tries the full Cartesian Newton step
@@ -389,11 +454,10 @@ impl Bearing {
     fn newton(&self, mut x: V2, a: V2, gaps: (f64, f64), env: &BallEnv, scale: f64, iters: &mut usize) -> Option<V2> {
         let tol_x = 1e-13 * self.d;
         let (mut r, mut ci, mut co) = self.residual(x, a, gaps, env, scale);
-        let ftol = 1e-13 * self.force_scale;
         for _ in 0..60 {
             *iters += 1;
             let rn = r.norm();
-            if rn <= ftol {
+            if rn <= self.force_tolerance(ci.q, co.q, env.fc * scale) {
                 return Some(x);
             }
             let g = ci.g + co.g;
@@ -447,8 +511,9 @@ impl Bearing {
         None
     }
 
-    /// Solves ball equilibrium, trying the warm start, then a cold start, then speed
-    /// continuation from the zero-speed solution.
+    /// Solves ball equilibrium, trying the warm start, then a cold start, then the
+    /// bracketed polar search ([`Bearing::bracketed`]), then speed continuation from
+    /// the zero-speed solution.
     fn solve_ball(&self, x0: Option<V2>, a: V2, gaps: (f64, f64), env: &BallEnv, iters: &mut usize) -> Option<V2> {
         if let Some(x) = x0.and_then(|x0| self.newton(x0, a, gaps, env, 1.0, iters)) {
             return Some(x);
@@ -457,11 +522,322 @@ impl Bearing {
         if let Some(x) = self.newton(xc, a, gaps, env, 1.0, iters) {
             return Some(x);
         }
+        if let Some(x) = self.bracketed(a, gaps, env, iters) {
+            return Some(x);
+        }
         let mut x = self.cold_start(a, gaps, 0.0);
         for s in 0..=16 {
             x = self.newton(x, a, gaps, env, s as f64 / 16.0, iters)?;
         }
         Some(x)
+    }
+
+    /// Radial force balance of a ball centred at `rho (sin th, cos th)` about the outer
+    /// groove centre: `F = R . e_rho`, `dF/drho = -e_rho^T (G_i + G_o) e_rho`, and `R`.
+    #[inline(always)]
+    fn radial_balance(&self, rho: f64, th: f64, a: V2, gaps: (f64, f64), env: &BallEnv) -> (f64, f64, V2) {
+        let (sn, cs) = th.sin_cos();
+        let e = V2::new(sn, cs);
+        let (r, ci, co) = self.residual(e * rho, a, gaps, env, 1.0);
+        let g = ci.g + co.g;
+        (r.dot(&e), -(e.dot(&(g * e))), r)
+    }
+
+    /// For a ball direction `th` about the outer groove centre, the radius `rho` at
+    /// which the radial balance `F(rho) = 0` holds: a bracket expanded from `rho0`
+    /// (`F > 0` below the root: the outer contact's load grows with `rho`, the inner
+    /// one's falls), then Newton safeguarded by bisection, to adjacent floating-point
+    /// numbers. Returns `(rho, R)` at the point of smallest `|F|`.
+    fn radial_root(
+        &self,
+        th: f64,
+        rho0: f64,
+        a: V2,
+        gaps: (f64, f64),
+        env: &BallEnv,
+        iters: &mut usize,
+    ) -> Option<(f64, V2)> {
+        let mut eval = |rho: f64| {
+            *iters += 1;
+            self.radial_balance(rho, th, a, gaps, env)
+        };
+        let (mut x, (mut f, mut df, mut r)) = (rho0, eval(rho0));
+        let mut best = (rho0, f.abs(), r);
+        if f == 0.0 {
+            return Some((rho0, r));
+        }
+        let (mut lo, mut hi) = if f > 0.0 { (rho0, f64::INFINITY) } else { (f64::NEG_INFINITY, rho0) };
+        let mut h = 1e-3 * (rho0 - gaps.1).abs() + 1e-12 * self.d;
+        for _ in 0..200 {
+            if lo.is_finite() && hi.is_finite() {
+                break;
+            }
+            let next = if f > 0.0 { x + h } else { x - h };
+            if next <= 0.0 || h > 10.0 * self.d {
+                return None;
+            }
+            h *= 2.0;
+            x = next;
+            (f, df, r) = eval(x);
+            if f.abs() < best.1 {
+                best = (x, f.abs(), r);
+            }
+            if f == 0.0 {
+                return Some((x, r));
+            }
+            if f > 0.0 { lo = x } else { hi = x }
+        }
+        if !(lo.is_finite() && hi.is_finite()) {
+            return None;
+        }
+        for _ in 0..200 {
+            if hi - lo <= 4.0 * f64::EPSILON * hi {
+                break;
+            }
+            let newton = if df < 0.0 { x - f / df } else { f64::NAN };
+            x = if newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
+            (f, df, r) = eval(x);
+            if f.abs() < best.1 {
+                best = (x, f.abs(), r);
+            }
+            if f == 0.0 {
+                break;
+            }
+            if f > 0.0 { lo = x } else { hi = x }
+        }
+        Some((best.0, best.2))
+    }
+
+    /// Fallback of the per-ball solve: nested bracketed root searches in polar
+    /// coordinates `X = rho (sin th, cos th)` about the outer groove centre. For each
+    /// direction `th`, [`Bearing::radial_root`] solves the radial balance; the
+    /// tangential residual `g(th) = R . t_th` then falls through zero at the
+    /// equilibrium (at zero speed `g = -(1/rho) dPhi/dth` of the reduced elastic
+    /// potential, which is quasi-convex in `th`), so a bracket in `th` expanded from
+    /// the line of groove centres and refined by the Illinois variant of regula falsi
+    /// converges. Directions without a radial root (far from the line of centres,
+    /// where the inner race pushes the ball back) count as being on that side of the
+    /// root. The result is polished by Newton when it can.
+    ///
+    /// This is the case Newton cannot start from: near zero interference (rings at
+    /// zero-load contact, or a ball unloaded but for its centrifugal force) both
+    /// Hertz contacts sit at their onset, where `dQ/d delta = 1.5 K delta^0.5`
+    /// vanishes; the ball must slide along the groove until its wedging between the
+    /// races balances the tangential part of `F_c`, a restoring force that grows as
+    /// the fourth power of the slide. The Jacobian is singular at the start and
+    /// Newton's steps creep.
+    fn bracketed(&self, a: V2, gaps: (f64, f64), env: &BallEnv, iters: &mut usize) -> Option<V2> {
+        let x = self.bracketed_only(a, gaps, env, iters)?;
+        Some(self.newton(x, a, gaps, env, 1.0, iters).unwrap_or(x))
+    }
+
+    /// The bracketed search of [`Bearing::bracketed`] without the Newton polish.
+    fn bracketed_only(&self, a: V2, gaps: (f64, f64), env: &BallEnv, iters: &mut usize) -> Option<V2> {
+        // the outer contact exists for normals between the reverse-flank limit and 90 deg
+        let th_max = 0.5 * PI - 1e-3;
+        let th_min = self.min_sin.max(-1.0).asin().max(-th_max);
+        let rho_start = gaps.1 + (env.fc / self.hertz_outer.stiffness).powf(2.0 / 3.0);
+        let mut rho_guess = rho_start;
+        // g(th) with the radius of radial balance; None if that has no root.
+        let g_at = |th: f64, rho_guess: &mut f64, iters: &mut usize| -> Option<(f64, f64, V2)> {
+            let (rho, r) = self.radial_root(th, *rho_guess, a, gaps, env, iters)?;
+            *rho_guess = rho;
+            let (sn, cs) = th.sin_cos();
+            Some((r.dot(&V2::new(cs, -sn)), rho, r))
+        };
+        let mut best: Option<(f64, f64, V2)> = None; // (th, rho, R)
+        let consider = |th: f64, v: &Option<(f64, f64, V2)>, best: &mut Option<(f64, f64, V2)>| {
+            if let Some((_, rho, r)) = v
+                && best.is_none_or(|b| r.norm() < b.2.norm())
+            {
+                *best = Some((th, *rho, *r));
+            }
+        };
+        // start on the line of groove centres (where a loaded ball is); if the radial
+        // balance has no root there, at the nominal contact angle, then radially
+        let mut start = None;
+        for th in [a.x.atan2(a.y), self.alpha0, 0.0] {
+            let th = th.clamp(th_min, th_max);
+            let v = g_at(th, &mut rho_guess, iters);
+            consider(th, &v, &mut best);
+            if v.is_some() {
+                start = Some((th, v));
+                break;
+            }
+        }
+        let (th_a, v0) = start?;
+        let g0 = v0.map_or(0.0, |v| v.0);
+        // pseudo-value of g where the radial balance has no root: the inner race pushes
+        // the ball back towards the start
+        let side = |th: f64| if th > th_a { -1.0 } else { 1.0 };
+        // (th, g, real): the bracket ends
+        let mut lo = (th_a, g0, v0.is_some());
+        let mut hi = lo;
+        if g0 != 0.0 {
+            // walk away from the line of centres, doubling the step, until g changes
+            // sign (towards larger th first if g > 0: g falls through the root)
+            let up = g0 > 0.0;
+            let mut found = false;
+            for dir in [up, !up] {
+                let mut h = 1e-4;
+                let mut prev = lo;
+                let mut rg = rho_start;
+                loop {
+                    let th = if dir { (prev.0 + h).min(th_max) } else { (prev.0 - h).max(th_min) };
+                    if th == prev.0 {
+                        break;
+                    }
+                    h *= 2.0;
+                    let v = g_at(th, &mut rg, iters);
+                    consider(th, &v, &mut best);
+                    let cur = (th, v.map_or(side(th), |v| v.0), v.is_some());
+                    if (cur.1 > 0.0) != (g0 > 0.0) || cur.1 == 0.0 {
+                        (lo, hi) = if g0 > 0.0 { (prev, cur) } else { (cur, prev) };
+                        found = true;
+                        break;
+                    }
+                    prev = cur;
+                }
+                if found {
+                    break;
+                }
+            }
+            if !found {
+                return None;
+            }
+            // Illinois (regula falsi) on the bracket, lo.1 > 0 > hi.1; a step that does
+            // not halve the bracket is followed by a bisection, so the bracket closes
+            // on adjacent floating-point numbers within ~2 x 64 steps at worst
+            rho_guess = best.map_or(rho_start, |b| b.1);
+            let mut last_side = 0i8;
+            let mut width = (hi.0 - lo.0).abs();
+            let mut bisect = false;
+            for _ in 0..300 {
+                if best.is_some_and(|b| {
+                    let (_, ci, co) = self.residual(polar(b.0, b.1), a, gaps, env, 1.0);
+                    b.2.norm() <= self.force_tolerance(ci.q, co.q, env.fc)
+                }) {
+                    break;
+                }
+                let (a0, a1) = (lo.0.min(hi.0), lo.0.max(hi.0));
+                if a1 - a0 <= 4.0 * f64::EPSILON * a1.abs().max(1e-3) {
+                    break;
+                }
+                let mid = 0.5 * (lo.0 + hi.0);
+                let mut th = if lo.2 && hi.2 && !bisect { hi.0 - hi.1 * (hi.0 - lo.0) / (hi.1 - lo.1) } else { mid };
+                if !(th > a0 && th < a1) {
+                    th = mid;
+                }
+                let v = g_at(th, &mut rho_guess, iters);
+                consider(th, &v, &mut best);
+                let g = v.map_or(side(th), |v| v.0);
+                if g == 0.0 {
+                    break;
+                }
+                if g > 0.0 {
+                    lo = (th, g, v.is_some());
+                    if last_side == 1 {
+                        hi.1 *= 0.5;
+                    }
+                    last_side = 1;
+                } else {
+                    hi = (th, g, v.is_some());
+                    if last_side == -1 {
+                        lo.1 *= 0.5;
+                    }
+                    last_side = -1;
+                }
+                let w = (hi.0 - lo.0).abs();
+                bisect = w > 0.5 * width;
+                width = w;
+            }
+        }
+        let (th, rho, r) = best?;
+        let x = polar(th, rho);
+        // rounding-limited (the brackets closed on adjacent floating-point numbers):
+        // accept the root if its residual is below 1e-10 of the ball's loads, or what
+        // moving the ball centre by a few units in the last place changes
+        let (_, ci, co) = self.residual(x, a, gaps, env, 1.0);
+        let ulp = 8.0 * f64::EPSILON * rho * (ci.g + co.g).norm();
+        (r.norm() <= self.force_tolerance(ci.q, co.q, env.fc).max(1e-10 * (ci.q + co.q + env.fc)).max(ulp)).then_some(x)
+    }
+
+    /// Ball `k`'s azimuth, its map `T_k` (rows `ta` axial, `tr` radial), the inner
+    /// groove centre `A` relative to the outer one and the contact gaps.
+    #[inline(always)]
+    fn ball_frame(
+        &self,
+        k: usize,
+        delta: &[f64; 5],
+        op: &OperatingPoint,
+        defects: &[Defect],
+    ) -> (f64, [f64; 5], [f64; 5], V2, (f64, f64)) {
+        let s = self.sign;
+        let rg = self.r_groove_inner;
+        let (sa0, ca0) = self.alpha0.sin_cos();
+        let phi = op.cage_angle + 2.0 * PI * k as f64 / self.z as f64;
+        let (sp, cp) = phi.sin_cos();
+        // T_k rows: axial (local, along axial_sign x) and radial.
+        let ta = [s, 0.0, 0.0, s * rg * sp, -s * rg * cp];
+        let tr = [0.0, cp, sp, 0.0, 0.0];
+        let mut ua = 0.0;
+        let mut ur = 0.0;
+        for j in 0..5 {
+            ua += ta[j] * delta[j];
+            ur += tr[j] * delta[j];
+        }
+        let a = V2::new(self.a0 * sa0 + ua, self.a0 * ca0 + ur);
+        let (dsi, dso) =
+            if defects.is_empty() { (0.0, 0.0) } else { self.defect_offsets(phi, op.shaft_angle, defects) };
+        (phi, ta, tr, a, (self.gi + dsi, self.go + dso))
+    }
+
+    /// Test support: per ball of the last evaluation in `state`, the equilibrium residual
+    /// `|R|` over the solver's acceptance level (zero for a free ball at rest).
+    #[cfg(test)]
+    pub(crate) fn residual_ratio(
+        &self,
+        delta: &[f64; 5],
+        op: &OperatingPoint,
+        defects: &[Defect],
+        state: &BearingState,
+    ) -> f64 {
+        let env = self.env(op.shaft_speed);
+        let mut worst = 0.0f64;
+        for k in 0..self.z {
+            let (_, _, _, a, gaps) = self.ball_frame(k, delta, op, defects);
+            let x = V2::new(state.x[k][0], state.x[k][1]);
+            let (r, ci, co) = self.residual(x, a, gaps, &env, 1.0);
+            // the solver's acceptance: a residual below 1e-9 of the loads, or a Newton
+            // step below 1e-13 D (|R| <= |G| 1e-13 D), or a few ulp of the centre
+            let level =
+                1e-9 * (ci.q + co.q + env.fc) + (ci.g + co.g).norm() * (1e-13 * self.d + 8.0 * f64::EPSILON * x.norm());
+            let ratio = if r.norm() == 0.0 { 0.0 } else { r.norm() / level };
+            worst = worst.max(ratio);
+        }
+        worst
+    }
+
+    /// Test support: ball `k` solved by Newton from the cold start and by the bracketed
+    /// fallback alone, and whether the Newton solution carries load (a free ball at
+    /// rest is in equilibrium anywhere).
+    #[cfg(test)]
+    pub(crate) fn ball_by_both(
+        &self,
+        k: usize,
+        delta: &[f64; 5],
+        op: &OperatingPoint,
+    ) -> (Option<[f64; 2]>, Option<[f64; 2]>, bool) {
+        let env = self.env(op.shaft_speed);
+        let (_, _, _, a, gaps) = self.ball_frame(k, delta, op, &[]);
+        let mut it = 0;
+        let n = self.newton(self.cold_start(a, gaps, env.fc), a, gaps, &env, 1.0, &mut it);
+        let b = self.bracketed_only(a, gaps, &env, &mut it);
+        let loaded = n.is_some_and(|x| {
+            let (_, ci, co) = self.residual(x, a, gaps, &env, 1.0);
+            ci.q > 0.0 || co.q > 0.0
+        });
+        (n.map(|x| [x.x, x.y]), b.map(|x| [x.x, x.y]), loaded)
     }
 
     /// Extra deflections `(Delta_si, Delta_so)` (m) of a ball at azimuth `phi` from
@@ -518,6 +894,125 @@ impl Bearing {
         Ok(())
     }
 
+    /// Largest admissible translation `|ux|`, `|uy|`, `|uz|` (m) of the inner ring:
+    /// `A0 = (f_i + f_o - 1) D`, the distance between the groove curvature centres at
+    /// zero load (0.3 mm, 4 % of the ball, for a 7.5 mm ball and f = 0.52). Pushed by
+    /// `A0` the groove centres approach by the order of `A0` itself, tens of times the
+    /// deflection at the ISO 76 static limit, with contact pressures far beyond any
+    /// bearing steel, and the contact angles turn by tens of degrees towards the
+    /// shoulders; pulled by more than `2 A0 sin(alpha_0)` the rings have separated.
+    /// Beyond `A0` the quasi-static contact geometry has no meaning.
+    pub fn max_displacement(&self) -> f64 {
+        self.a0
+    }
+
+    /// Largest admissible tilt `|rot_y|`, `|rot_z|` (rad): the tilt that moves the
+    /// groove centres axially by [`Bearing::max_displacement`] at the groove radius,
+    /// `A0 / R` (9 mrad, half a degree, for a B7010C). It keeps the model's
+    /// small-angle tilt kinematics exact to `theta^2 / 6` < 1.5e-5 relative; catalogue
+    /// misalignment limits of angular-contact bearings are ten times smaller (2 arc
+    /// minutes).
+    pub fn max_tilt(&self) -> f64 {
+        self.a0 / self.r_groove_inner
+    }
+
+    /// Limiting speed (rad/s): `n d_m` = [`LIMITING_SPEED_FACTOR`] (rpm mm).
+    pub fn limiting_speed(&self) -> f64 {
+        LIMITING_SPEED_FACTOR / (self.dm * 1e3) * PI / 30.0
+    }
+
+    /// Largest admissible `|shaft_speed|` (rad/s): [`MAX_SPEED_MULTIPLE`] times the
+    /// limiting speed.
+    pub fn max_speed(&self) -> f64 {
+        MAX_SPEED_MULTIPLE * self.limiting_speed()
+    }
+
+    /// Checks that a displacement `(ux, uy, uz, rot_y, rot_z)` is within
+    /// [`Bearing::max_displacement`] and [`Bearing::max_tilt`]; the error names the
+    /// component, its value and the admissible range.
+    pub fn check_displacement(&self, delta: &[f64; 5]) -> Result<(), BearingError> {
+        const NAMES: [&str; 5] =
+            ["delta[0] (ux)", "delta[1] (uy)", "delta[2] (uz)", "delta[3] (rot_y)", "delta[4] (rot_z)"];
+        for (i, &v) in delta.iter().enumerate() {
+            let (limit, unit, reason) = if i < 3 {
+                (
+                    self.max_displacement(),
+                    "m",
+                    "a translation beyond A0 = (f_i + f_o - 1) D, the distance of the groove curvature centres, leaves the bearing's contact geometry (gross overload, or rings separated)",
+                )
+            } else {
+                (
+                    self.max_tilt(),
+                    "rad",
+                    "a tilt beyond A0 / R moves the groove centres by more than A0 (the small-angle tilt kinematics and the contact geometry no longer hold)",
+                )
+            };
+            if !v.is_finite() || v.abs() > limit {
+                return Err(BearingError::OutOfRange {
+                    bearing: self.name.clone(),
+                    field: NAMES[i],
+                    value: v,
+                    min: -limit,
+                    max: limit,
+                    unit,
+                    reason,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Checks a shaft speed (rad/s): finite and `|shaft_speed|` <= [`Bearing::max_speed`].
+    pub fn check_speed(&self, shaft_speed: f64) -> Result<(), BearingError> {
+        let max = self.max_speed();
+        if !shaft_speed.is_finite() || shaft_speed.abs() > max {
+            return Err(BearingError::OutOfRange {
+                bearing: self.name.clone(),
+                field: "shaft_speed",
+                value: shaft_speed,
+                min: -max,
+                max,
+                unit: "rad/s",
+                reason: "beyond twice the limiting speed (n d_m = 4e6 mm/min) no ball bearing runs",
+            });
+        }
+        Ok(())
+    }
+
+    /// The largest Hertz contact pressure of an evaluation's output (zero if no ball
+    /// is loaded).
+    pub fn max_contact_pressure(&self, out: &BearingOutput) -> ContactPressure {
+        let mut best = ContactPressure { pressure: 0.0, ball: 0, race: Race::Inner };
+        for (k, b) in out.balls.iter().enumerate() {
+            for (race, hz, q) in
+                [(Race::Inner, &self.hertz_inner, b.q_inner), (Race::Outer, &self.hertz_outer, b.q_outer)]
+            {
+                let p = hz.max_pressure(q);
+                if p > best.pressure {
+                    best = ContactPressure { pressure: p, ball: k, race };
+                }
+            }
+        }
+        best
+    }
+
+    /// Checks the contact stress of an evaluation: an error above
+    /// [`DESTRUCTIVE_PRESSURE`], `Ok(Some(_))` (a warning for the caller to report)
+    /// above [`STATIC_PRESSURE_LIMIT`], `Ok(None)` below.
+    pub fn check_contact_pressure(&self, out: &BearingOutput) -> Result<Option<ContactPressure>, BearingError> {
+        let p = self.max_contact_pressure(out);
+        if p.pressure.is_nan() || p.pressure > DESTRUCTIVE_PRESSURE {
+            return Err(BearingError::ContactPressure {
+                bearing: self.name.clone(),
+                ball: p.ball,
+                race: if p.race == Race::Inner { "inner" } else { "outer" },
+                pressure: p.pressure,
+                limit: DESTRUCTIVE_PRESSURE,
+            });
+        }
+        Ok((p.pressure > STATIC_PRESSURE_LIMIT).then_some(p))
+    }
+
     /// Evaluates the bearing: per-ball equilibrium (Jones), ring forces and the
     /// analytic 5x5 tangent stiffness. Allocation-free.
     ///
@@ -530,6 +1025,9 @@ impl Bearing {
     /// (axial, radial), `force = sum T_k^T f_k` (virtual work) and
     /// `stiffness = sum T_k^T (df_k/dA) T_k`, `df/dA = G_i (G_i + G_o)^-1 G_o` by the
     /// implicit function theorem on the ball equilibrium.
+    ///
+    /// Refused: non-finite inputs, displacements beyond [`Bearing::check_displacement`]'s
+    /// range, speeds beyond [`Bearing::max_speed`] (errors name the field and value).
     pub fn evaluate(
         &self,
         delta: &[f64; 5],
@@ -538,20 +1036,13 @@ impl Bearing {
         state: &mut BearingState,
         out: &mut BearingOutput,
     ) -> Result<(), BearingError> {
-        const NAMES: [&str; 5] =
-            ["delta[0] (ux)", "delta[1] (uy)", "delta[2] (uz)", "delta[3] (rot_y)", "delta[4] (rot_z)"];
-        for (i, &v) in delta.iter().enumerate() {
-            if !v.is_finite() {
-                return Err(BearingError::NonFiniteInput { field: NAMES[i], value: v });
-            }
-        }
-        for (field, v) in
-            [("shaft_speed", op.shaft_speed), ("cage_angle", op.cage_angle), ("shaft_angle", op.shaft_angle)]
-        {
+        for (field, v) in [("cage_angle", op.cage_angle), ("shaft_angle", op.shaft_angle)] {
             if !v.is_finite() {
                 return Err(BearingError::NonFiniteInput { field, value: v });
             }
         }
+        self.check_displacement(delta)?;
+        self.check_speed(op.shaft_speed)?;
         if state.x.len() != self.z {
             return Err(BearingError::SizeMismatch { what: "state", expected: self.z, found: state.x.len() });
         }
@@ -560,28 +1051,11 @@ impl Bearing {
         }
         self.validate_defects(defects)?;
         let env = self.env(op.shaft_speed);
-        let s = self.sign;
-        let rg = self.r_groove_inner;
-        let (sa0, ca0) = self.alpha0.sin_cos();
         let mut force = [0.0; 5];
         let mut kmat = SMatrix::<f64, 5, 5>::zeros();
         let mut iters = 0usize;
         for k in 0..self.z {
-            let phi = op.cage_angle + 2.0 * PI * k as f64 / self.z as f64;
-            let (sp, cp) = phi.sin_cos();
-            // T_k rows: axial (local, along axial_sign x) and radial.
-            let ta = [s, 0.0, 0.0, s * rg * sp, -s * rg * cp];
-            let tr = [0.0, cp, sp, 0.0, 0.0];
-            let mut ua = 0.0;
-            let mut ur = 0.0;
-            for j in 0..5 {
-                ua += ta[j] * delta[j];
-                ur += tr[j] * delta[j];
-            }
-            let a = V2::new(self.a0 * sa0 + ua, self.a0 * ca0 + ur);
-            let (dsi, dso) =
-                if defects.is_empty() { (0.0, 0.0) } else { self.defect_offsets(phi, op.shaft_angle, defects) };
-            let gaps = (self.gi + dsi, self.go + dso);
+            let (phi, ta, tr, a, gaps) = self.ball_frame(k, delta, op, defects);
             let x0 = state.valid[k].then(|| V2::new(state.x[k][0], state.x[k][1]));
             let x = match self.solve_ball(x0, a, gaps, &env, &mut iters) {
                 Some(x) => x,

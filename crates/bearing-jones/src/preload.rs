@@ -10,7 +10,10 @@ use crate::{Bearing, BearingError, BearingOutput, BearingState, Defect, Operatin
 /// `others = (uy, uz, rot_y, rot_z)`.
 ///
 /// Safeguarded Newton on `ux` with the analytic `K_xx`, inside a bracket found by
-/// expansion; converges to `1e-9` relative in force or `1e-15 m` in displacement.
+/// expansion within the admissible displacements `|ux| <=`
+/// [`Bearing::max_displacement`]; converges to `1e-9` relative in force or `1e-15 m` in
+/// displacement. A force larger than the bearing carries at that displacement is an
+/// error.
 /// `state` and `out` are used as work space and hold the final evaluation.
 pub fn solve_axial_displacement(
     bearing: &Bearing,
@@ -32,8 +35,10 @@ pub fn solve_axial_displacement(
         bearing.evaluate(&delta, op, defects, state, out)?;
         Ok((s * out.force[0] - axial_force, out.stiffness[0][0]))
     };
+    // The admissible axial displacements (Bearing::max_displacement).
+    let xmax = bearing.max_displacement();
     // Starting value: zero-speed closed form for the axial part.
-    let mut xi = crate::preload::pure_axial_displacement(bearing, axial_force).unwrap_or(0.0);
+    let mut xi = crate::preload::pure_axial_displacement(bearing, axial_force).unwrap_or(0.0).clamp(-xmax, xmax);
     let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
     let step0 = 1e-6;
     let (mut g, mut dg) = eval(xi, state, out)?;
@@ -48,7 +53,10 @@ pub fn solve_axial_displacement(
         if lo.is_finite() && hi.is_finite() {
             break;
         }
-        let next = if g < 0.0 { xi + width } else { xi - width };
+        if (g < 0.0 && xi >= xmax) || (g >= 0.0 && xi <= -xmax) {
+            break;
+        }
+        let next = (if g < 0.0 { xi + width } else { xi - width }).clamp(-xmax, xmax);
         width *= 2.0;
         let r = eval(next, state, out)?;
         xi = next;
@@ -56,7 +64,12 @@ pub fn solve_axial_displacement(
         dg = r.1;
     }
     if !(lo.is_finite() && hi.is_finite()) {
-        return Err(BearingError::AxialForce { axial_force, reason: "no bracket found" });
+        let reason = if g < 0.0 {
+            "more than the bearing carries at its largest admissible axial displacement (Bearing::max_displacement, A0 = (f_i + f_o - 1) D)"
+        } else {
+            "no bracket found"
+        };
+        return Err(BearingError::AxialForce { axial_force, reason });
     }
     for _ in 0..100 {
         if g.abs() <= 1e-9 * axial_force || hi - lo <= 1e-15 {

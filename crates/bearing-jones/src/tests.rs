@@ -587,3 +587,329 @@ fn batch_evaluation_equals_sequential() {
         assert!((s.stiffness[1][1] / p.stiffness[1][1] - 1.0).abs() < 1e-9);
     }
 }
+
+/// Bearing types like those of the catalogue and beyond it: the paper's two (hybrid
+/// and steel), a deep-groove bearing (alpha_0 = 0), 25 and 40 degree angular-contact
+/// bearings, loose conformities, a small and a large spindle bearing.
+fn catalogue_like_types() -> Vec<BearingType> {
+    let steel = Elastic::STEEL;
+    let si3n4 = Elastic::SILICON_NITRIDE;
+    let mk = |name: &str, z, d: f64, dm: f64, deg: f64, fi, fo, ball| BearingType {
+        name: name.into(),
+        n_balls: z,
+        ball_diameter: d,
+        pitch_diameter: dm,
+        contact_angle: deg.to_radians(),
+        f_inner: fi,
+        f_outer: fo,
+        ball,
+        race: steel,
+    };
+    vec![
+        b7010c(),
+        b7007c(),
+        mk("6205-like", 9, 7.938e-3, 38.5e-3, 0.0, 0.515, 0.525, steel),
+        mk("7010E-like", 21, 7.5e-3, 65e-3, 25.0, 0.52, 0.53, steel),
+        mk("7010B-like", 20, 7.938e-3, 65e-3, 40.0, 0.52, 0.53, steel),
+        mk("loose", 17, 6.5e-3, 49e-3, 15.0, 0.54, 0.56, si3n4),
+        mk("7002C-like", 12, 4.0e-3, 23.5e-3, 15.0, 0.52, 0.53, si3n4),
+        mk("7020C-like", 26, 12.7e-3, 125e-3, 15.0, 0.52, 0.52, steel),
+    ]
+}
+
+fn speeds_grid(b: &Bearing) -> Vec<f64> {
+    let lim = b.limiting_speed() * 30.0 / PI;
+    let max = b.max_speed() * 30.0 / PI;
+    let mut v = vec![
+        0.0, 0.01, 0.1, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 70.0, 100.0, 200.0, 500.0, 1000.0, 2000.0, 3000.0,
+        5000.0, 7500.0, 10000.0, 12500.0, 15000.0, 17500.0, 20000.0,
+    ];
+    v.extend([0.5 * lim, lim, 0.5 * (lim + max), max]);
+    v
+}
+
+#[test]
+fn every_type_solves_over_dense_speed_grid() {
+    // Rigid axial displacements from pulled apart through zero-load contact (the
+    // degenerate onset of both Hertz contacts) to a heavy preload, with and without a
+    // small radial/tilt offset, at every speed from rest to the admissible maximum, in
+    // both axial directions and both race controls. Every evaluation must succeed, be
+    // finite and satisfy each ball's equilibrium to the solver's acceptance level.
+    let mut n = 0;
+    for t in catalogue_like_types() {
+        for (sign, control) in [(1.0, RaceControl::Both), (-1.0, RaceControl::Both), (1.0, RaceControl::Outer)] {
+            let b = Bearing::new(&t, sign, control).unwrap();
+            let a0 = b.a0();
+            let uxs = [-0.9 * a0, -0.3 * a0, -2e-6, -1e-9, 0.0, 1e-12, 1e-10, 1e-9, 1e-7, 2e-6, 10e-6, 25e-6];
+            let mut warm = b.new_state();
+            for &rpm_ in &speeds_grid(&b) {
+                for &ux in &uxs {
+                    for extra in [[0.0; 4], [2e-6, -1e-6, 1e-4, 0.0]] {
+                        let delta = [sign * ux, extra[0], extra[1], extra[2], extra[3]];
+                        let o = op(rpm_, 0.07);
+                        let mut st = b.new_state();
+                        let mut out = BearingOutput::new(&b);
+                        b.evaluate(&delta, &o, &[], &mut st, &mut out)
+                            .unwrap_or_else(|e| panic!("{} sign {sign} {control:?} {rpm_} rpm {delta:?}: {e}", t.name));
+                        assert!(out.force.iter().chain(out.stiffness.iter().flatten()).all(|v| v.is_finite()));
+                        assert!(out.balls.iter().all(|x| x.q_inner >= 0.0 && x.q_outer >= 0.0));
+                        let ratio = b.residual_ratio(&delta, &o, &[], &st);
+                        assert!(
+                            ratio <= 1.0,
+                            "{} {rpm_} rpm {delta:?}: residual {ratio} x the acceptance level",
+                            t.name
+                        );
+                        // the warm-started sweep (the way a time integration calls it)
+                        b.evaluate(&delta, &o, &[], &mut warm, &mut out).unwrap();
+                        n += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert!(n > 5000, "{n}");
+}
+
+#[test]
+fn every_type_carries_constant_preloads_at_every_speed() {
+    // Constant-force preloads from a light touch to a heavy spring, from rest to the
+    // admissible maximum speed: the displacement solve converges and reproduces the
+    // force (its tolerance, 1e-9 relative, with a factor 2 for the re-evaluation).
+    for t in catalogue_like_types() {
+        let b = Bearing::new(&t, -1.0, RaceControl::Both).unwrap();
+        let mut st = b.new_state();
+        let mut out = BearingOutput::new(&b);
+        for &rpm_ in &speeds_grid(&b) {
+            for f in [0.5, 10.0, 100.0, 250.0, 500.0, 1000.0] {
+                let o = op(rpm_, 0.0);
+                let ux = solve_axial_displacement(&b, f, [0.0; 4], &o, &[], &mut st, &mut out)
+                    .unwrap_or_else(|e| panic!("{} {rpm_} rpm {f} N: {e}", t.name));
+                // the solver stops at 1e-9 relative in force or at a bracket of 1e-15 m
+                // in displacement (K_xx x 1e-15 m), doubled for margin
+                let tol = 2e-9 * f + 2.0 * out.stiffness[0][0] * 1e-15;
+                assert!((-out.force[0] - f).abs() < tol, "{} {rpm_} rpm {f} N: {:?}", t.name, out.force);
+                assert!(ux.is_finite() && ux.abs() <= b.max_displacement());
+            }
+        }
+    }
+}
+
+#[test]
+fn bracketed_fallback_finds_the_newton_root() {
+    // Where Newton converges, the bracketed polar search alone lands on the same ball
+    // centre: both solve to round-off, 1e-12 D leaves room for the conditioning of
+    // lightly loaded balls.
+    let mut compared = 0;
+    for t in [b7010c(), b7007c()] {
+        let b = Bearing::new(&t, 1.0, RaceControl::Both).unwrap();
+        let d = t.ball_diameter;
+        for rpm_ in [0.0, 1000.0, 12000.0, 20000.0] {
+            for delta in [[10e-6, 0.0, 0.0, 0.0, 0.0], [12e-6, 3e-6, -2e-6, 2e-5, -1e-5], [5e-6, -20e-6, 0.0, 0.0, 0.0]]
+            {
+                for k in 0..t.n_balls {
+                    let (newton, brk, loaded) = b.ball_by_both(k, &delta, &op(rpm_, 0.1));
+                    if let (Some(xn), true) = (newton, loaded) {
+                        let xb = brk.unwrap_or_else(|| panic!("{} {rpm_} {delta:?} ball {k}", t.name));
+                        let err = ((xn[0] - xb[0]).powi(2) + (xn[1] - xb[1]).powi(2)).sqrt();
+                        assert!(err < 1e-12 * d, "{} {rpm_} {delta:?} ball {k}: {xn:?} vs {xb:?}", t.name);
+                        compared += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert!(compared > 400, "{compared}");
+}
+
+#[test]
+fn near_zero_load_low_speed_states_converge() {
+    // The shipped model's failure: rings at zero-load contact (delta = 0, the start of
+    // a constant-force preload) at 0.1 - 50 rpm. The per-ball equilibrium exists (each
+    // ball wedges between the races under its tiny centrifugal force): the solve must
+    // give it, with a force that vanishes with the speed (F_c ~ speed^2).
+    for t in [b7007c(), b7010c()] {
+        for sign in [1.0, -1.0] {
+            let b = Bearing::new(&t, sign, RaceControl::Both).unwrap();
+            let mut last: Option<(f64, f64)> = None;
+            for rpm_ in [0.1, 1.0, 10.0, 50.0] {
+                let mut st = b.new_state();
+                let mut out = BearingOutput::new(&b);
+                b.evaluate(&[0.0; 5], &op(rpm_, 0.0), &[], &mut st, &mut out).unwrap();
+                let (fc, _) = b.ball_loads(rpm(rpm_));
+                let fx = sign * out.force[0];
+                eprintln!("{} {sign} {rpm_}: fx {fx:e} fc {fc:e}", t.name);
+                assert!(fx > 0.0);
+                // The wedge: a ball slid by s along the groove meets an interference
+                // ~ s^2, a load Q ~ s^3 and a turn of the contact normals ~ s; the
+                // tangential balance Q s ~ F_c gives Q ~ F_c^(3/4). The exponent between
+                // neighbouring speeds: 0.75 to within the gyroscopic traction's share
+                // and the speed dependence of the wedge angles (+-0.05).
+                if let Some((f0, c0)) = last {
+                    let slope = (fx / f0).ln() / (fc / c0).ln();
+                    assert!((slope - 0.75).abs() < 0.05, "{rpm_}: slope {slope}");
+                }
+                last = Some((fx, fc));
+            }
+        }
+    }
+}
+
+#[test]
+fn pulled_apart_rings_carry_no_load() {
+    // Pulled apart along the unloading direction by more than the clearance
+    // 2 A0 sin(alpha_0), the full-torus grooves would pinch each ball between their
+    // reverse flanks (the old -3.8 MN of a B7010C at -1 mm): an angular-contact ring
+    // has no raceway there, the rings separate. Exactly zero at rest and at speed.
+    for t in [b7010c(), b7007c()] {
+        for sign in [1.0, -1.0] {
+            let b = Bearing::new(&t, sign, RaceControl::Both).unwrap();
+            let a0 = b.a0();
+            for frac in [0.2, 0.5, 0.52, 0.55, 0.7, 0.9, 1.0] {
+                for rpm_ in [0.0, 1.0, 5000.0, 20000.0] {
+                    // beyond 0.6 A0 (clearance 0.52 A0 for 15 deg) a radial push of 5 um
+                    // cannot bring a ball back within -alpha_0 of the groove bottom
+                    let radials: &[f64] = if frac >= 0.6 { &[0.0, 5e-6] } else { &[0.0] };
+                    for &radial in radials {
+                        let out = eval(&b, [-sign * frac * a0, radial, 0.0, 0.0, 0.0], op(rpm_, 0.0), &[]);
+                        assert!(out.force.iter().all(|&f| f == 0.0), "{frac} {rpm_}: {:?}", out.force);
+                        assert!(out.balls.iter().all(|x| x.q_inner == 0.0));
+                    }
+                }
+            }
+        }
+    }
+    // the deep-groove bearing has both flanks: pulled back, it carries thrust the other
+    // way (its contact angles turn negative)
+    let t = &catalogue_like_types()[2];
+    let b = Bearing::new(t, 1.0, RaceControl::Both).unwrap();
+    let out = eval(&b, [-20e-6, 0.0, 0.0, 0.0, 0.0], op(0.0, 0.0), &[]);
+    assert!(out.force[0] < 0.0 && out.balls[0].angle_inner < 0.0, "{:?}", out.balls[0]);
+}
+
+#[test]
+fn displacements_tilts_and_speeds_outside_the_range_are_refused() {
+    for t in catalogue_like_types() {
+        let b = Bearing::new(&t, 1.0, RaceControl::Both).unwrap();
+        let (dmax, tmax) = (b.max_displacement(), b.max_tilt());
+        let vmax = b.max_speed();
+        let mut st = b.new_state();
+        let mut out = BearingOutput::new(&b);
+        let cases: Vec<([f64; 5], f64, &str)> = vec![
+            ([1e-3, 0.0, 0.0, 0.0, 0.0], 0.0, "delta[0] (ux)"),
+            ([-1e-3, 0.0, 0.0, 0.0, 0.0], 0.0, "delta[0] (ux)"),
+            ([1.01 * dmax, 0.0, 0.0, 0.0, 0.0], 0.0, "delta[0] (ux)"),
+            ([10e-6, 1.5 * dmax, 0.0, 0.0, 0.0], 0.0, "delta[1] (uy)"),
+            ([10e-6, 0.0, -0.01, 0.0, 0.0], 0.0, "delta[2] (uz)"),
+            ([10e-6, 0.0, 0.0, 100.0, 0.0], 0.0, "delta[3] (rot_y)"),
+            ([10e-6, 0.0, 0.0, 0.0, -1.01 * tmax], 0.0, "delta[4] (rot_z)"),
+            ([10e-6, 0.0, 0.0, 0.0, 0.0], 1e7 * PI / 30.0, "shaft_speed"),
+            ([10e-6, 0.0, 0.0, 0.0, 0.0], -1.01 * vmax, "shaft_speed"),
+            ([10e-6, 0.0, 0.0, 0.0, 0.0], f64::INFINITY, "shaft_speed"),
+            ([f64::NAN, 0.0, 0.0, 0.0, 0.0], 0.0, "delta[0] (ux)"),
+        ];
+        for (delta, w, field) in cases {
+            let o = OperatingPoint { shaft_speed: w, cage_angle: 0.0, shaft_angle: 0.0 };
+            let e = b.evaluate(&delta, &o, &[], &mut st, &mut out).unwrap_err();
+            let msg = e.to_string();
+            assert!(msg.contains(field), "{}: {msg}", t.name);
+            if !msg.contains("finite") {
+                assert!(matches!(e, BearingError::OutOfRange { .. }), "{msg}");
+                assert!(msg.contains("admissible range") && msg.contains(&t.name), "{msg}");
+            }
+        }
+        // just inside the range: evaluated (the contact-stress check flags the load)
+        let o = OperatingPoint { shaft_speed: 0.99 * vmax, cage_angle: 0.0, shaft_angle: 0.0 };
+        b.evaluate(&[10e-6, 0.0, 0.0, 0.0, 0.0], &o, &[], &mut st, &mut out).unwrap();
+        b.evaluate(&[10e-6, 0.0, 0.0, 0.0, 0.99 * tmax], &op(0.0, 0.0), &[], &mut st, &mut out).unwrap();
+        b.evaluate(&[0.99 * dmax, 0.0, 0.0, 0.0, 0.0], &op(1000.0, 0.0), &[], &mut st, &mut out).unwrap();
+        let p = b.max_contact_pressure(&out);
+        assert!(!matches!(b.check_contact_pressure(&out), Ok(None)), "{}: {p:?}", t.name);
+    }
+}
+
+#[test]
+fn contact_pressure_is_flagged_and_refused() {
+    let b = Bearing::new(&b7010c(), 1.0, RaceControl::Both).unwrap();
+    // the paper's 10 um preload: ~1 GPa, no flag
+    let out = eval(&b, [10e-6, 0.0, 0.0, 0.0, 0.0], op(1000.0, 0.0), &[]);
+    let p = b.max_contact_pressure(&out);
+    assert!(p.pressure > 0.5e9 && p.pressure < 2.5e9, "{p:?}");
+    assert_eq!(b.check_contact_pressure(&out), Ok(None));
+    // the pressure rises monotonically with the axial displacement; find the
+    // classification on a fine grid and check each class occurs in order
+    let mut classes = Vec::new();
+    let mut last = 0.0;
+    for i in 1..=300 {
+        let xi = i as f64 * 1e-6;
+        let out = eval(&b, [xi, 0.0, 0.0, 0.0, 0.0], op(0.0, 0.0), &[]);
+        let p = b.max_contact_pressure(&out).pressure;
+        assert!(p > last);
+        last = p;
+        let class = match b.check_contact_pressure(&out) {
+            Ok(None) => 0,
+            Ok(Some(w)) => {
+                assert!(w.pressure > STATIC_PRESSURE_LIMIT && w.pressure <= DESTRUCTIVE_PRESSURE);
+                1
+            }
+            Err(e) => {
+                let m = e.to_string();
+                assert!(m.contains("B7010C") && m.contains("Pa") && m.contains("ball"), "{m}");
+                2
+            }
+        };
+        if classes.last() != Some(&class) {
+            classes.push(class);
+        }
+    }
+    assert_eq!(classes, vec![0, 1, 2]);
+    // the inner contact (the more conforming race curvature, smaller constant) is the
+    // most stressed at zero speed; p scales as Q^(1/3): check against the semi-axes
+    let out = eval(&b, [40e-6, 0.0, 0.0, 0.0, 0.0], op(0.0, 0.0), &[]);
+    let p = b.max_contact_pressure(&out);
+    assert_eq!(p.race, Race::Inner);
+    let (a, bb) = b.hertz().0.semi_axes(out.balls[p.ball].q_inner);
+    assert!((p.pressure / (1.5 * out.balls[p.ball].q_inner / (PI * a * bb)) - 1.0).abs() < 1e-12);
+}
+
+#[test]
+fn impossible_bearing_types_are_refused() {
+    type Change = fn(&mut BearingType);
+    let cases: Vec<(Change, &str)> = vec![
+        (|t| t.contact_angle = 3.0, "contact_angle"),
+        (|t| t.contact_angle = -0.1, "contact_angle"),
+        (|t| t.contact_angle = 0.5 * PI, "contact_angle"),
+        (|t| t.contact_angle = f64::NAN, "contact_angle"),
+        (|t| t.n_balls = 40, "n_balls"),
+        (|t| t.n_balls = 2, "n_balls"),
+        (|t| t.pitch_diameter = 5e-3, "pitch_diameter"),
+        (|t| t.f_outer = 1.2, "f_outer"),
+        (|t| t.ball.density = -1.0, "ball.density"),
+        (|t| t.race.youngs_modulus = 0.0, "race.youngs_modulus"),
+    ];
+    for (change, field) in cases {
+        let mut t = b7010c();
+        change(&mut t);
+        let e = Bearing::new(&t, 1.0, RaceControl::Both).unwrap_err().to_string();
+        assert!(e.contains(field) && e.contains("B7010C"), "{e}");
+    }
+    // 27 balls of 7.5 mm fit on a 65 mm pitch circle (pi / asin(7.5/65) = 27.2)
+    let mut t = b7010c();
+    t.n_balls = 27;
+    assert!(Bearing::new(&t, 1.0, RaceControl::Both).is_ok());
+}
+
+#[test]
+fn huge_axial_force_is_refused_by_the_displacement_range() {
+    let b = Bearing::new(&b7010c(), 1.0, RaceControl::Both).unwrap();
+    let mut st = b.new_state();
+    let mut out = BearingOutput::new(&b);
+    for f in [1e6, 1e8, 1e12] {
+        let e = solve_axial_displacement(&b, f, [0.0; 4], &op(0.0, 0.0), &[], &mut st, &mut out).unwrap_err();
+        let m = e.to_string();
+        assert!(m.contains("largest admissible axial displacement"), "{m}");
+    }
+    for f in [0.0, -5.0, f64::NAN] {
+        let e = solve_axial_displacement(&b, f, [0.0; 4], &op(0.0, 0.0), &[], &mut st, &mut out).unwrap_err();
+        assert!(e.to_string().contains("> 0"), "{e}");
+    }
+}

@@ -61,6 +61,16 @@ impl BearingType {
         if !(self.pitch_diameter.is_finite() && self.pitch_diameter > self.ball_diameter) {
             return bad("pitch_diameter", self.pitch_diameter, "finite and larger than the ball diameter (m)");
         }
+        // Z balls of diameter D on the pitch circle d_m each take an angle 2 asin(D/d_m)
+        let room = (PI / (self.ball_diameter / self.pitch_diameter).asin()).floor();
+        if self.n_balls as f64 > room {
+            return Err(BearingError::InvalidParameter {
+                bearing: self.name.clone(),
+                field: "n_balls",
+                value: self.n_balls as f64,
+                requirement: "the balls must fit on the pitch circle: n_balls <= pi / asin(ball_diameter / pitch_diameter)",
+            });
+        }
         if !(self.contact_angle.is_finite() && (0.0..0.5 * PI).contains(&self.contact_angle)) {
             return bad("contact_angle", self.contact_angle, "finite, 0 <= angle < pi/2 (rad)");
         }
