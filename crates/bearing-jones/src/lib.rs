@@ -55,7 +55,7 @@
 //!
 //! *Unknowns and solver*: two per ball (`X1`, `X2`); Newton with the analytic 2x2
 //! Jacobian, backtracking line search, warm start from [`BearingState`], then cold
-//! start; then a bracketed fallback that always converges; then speed continuation. A
+//! start; then a bracketed fallback; then speed continuation. A
 //! ball that loses a contact carries zero load there; at speed the centrifugal force
 //! keeps it on the outer race. A ball's residual is converged below `1e-13 F_ref`
 //! (`F_ref` the inner-contact load at a deflection of `1e-3 D`), or below `1e-11` of its
@@ -86,14 +86,25 @@
 //! unchanged (no smoothing), so results where Newton converged are unchanged to the
 //! last bit, and the analytic tangent is that of the same equations.
 //!
+//! The fallback converges wherever the tangential residual changes sign over the
+//! directions in which a radial balance exists; in a random sample of 96 000 states
+//! within the admissible range (all catalogue-like types, both race controls, speeds
+//! up to the maximum) 16 still failed, all combining displacements near `A0` with tilts
+//! of several mrad (contact pressures of 5-11 GPa, beyond the destructive limit): they
+//! return [`BearingError::NotConverged`].
+//!
 //! *Raceway extent.* The grooves are full tori in the geometry, but an angular-contact
 //! ring has its raceway on the thrust side (the outer ring's counterbore is the low
 //! shoulder): a contact whose angle is below `-alpha_0` (the mirror of the nominal
-//! angle) or beyond 90 degrees (the half of the torus off the ring) is open. Rings
-//! pulled apart by more than the clearance `2 A0 sin(alpha_0)` therefore separate (zero
-//! load) instead of pinching each ball between the reverse flanks of the tori (the
-//! source of the -3.8 MN of a B7010C pulled apart by 1 mm). A deep-groove bearing
-//! (`alpha_0 = 0`) keeps both flanks.
+//! angle) or beyond 90 degrees (the half of the torus off the ring) is open, and its
+//! Hertz load is tapered smoothly to zero over the last 10 degrees before either edge
+//! (the ellipse running off the land; at most `alpha_0` wide on the reverse side), so
+//! the contact law stays continuously differentiable. Rings pulled apart by more than
+//! the clearance `2 A0 sin(alpha_0)` therefore separate (zero load) instead of pinching
+//! each ball between the reverse flanks of the tori (the source of the -3.8 MN of a
+//! B7010C pulled apart by 1 mm), and a ball at speed cannot hang on the inner torus's
+//! far half. A deep-groove bearing (`alpha_0 = 0`) keeps both flanks. Ordinary states
+//! (contact angles from `max(0, 10 deg - alpha_0)` to `80` degrees) are untouched.
 //!
 //! *Admissible inputs* ([`Bearing::check_displacement`], [`Bearing::check_speed`],
 //! checked by [`Bearing::evaluate`]): translations up to `A0 = (f_i + f_o - 1) D` (the

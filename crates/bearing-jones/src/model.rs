@@ -48,6 +48,41 @@ pub struct ContactPressure {
     pub race: Race,
 }
 
+/// Extent of the raceways in contact angle and the smooth taper of the Hertz load
+/// towards their edges (see [`Bearing::contact`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+struct Edge {
+    /// Lowest contact angle with a raceway (rad): `-alpha_0`, or -90 deg if `alpha_0 = 0`.
+    lo: f64,
+    /// Highest (rad): 90 deg.
+    hi: f64,
+    /// Taper widths (rad) at the low and high ends.
+    w_lo: f64,
+    w_hi: f64,
+}
+
+impl Edge {
+    /// Width of the load taper at a raceway edge: 10 degrees.
+    const WIDTH: f64 = 10.0 * PI / 180.0;
+
+    fn new(alpha0: f64) -> Edge {
+        let (lo, w_lo) = if alpha0 > 0.0 { (-alpha0, Edge::WIDTH.min(alpha0)) } else { (-0.5 * PI, Edge::WIDTH) };
+        Edge { lo, hi: 0.5 * PI, w_lo, w_hi: Edge::WIDTH }
+    }
+
+    /// `(s, ds/dalpha)` of the taper at a contact angle inside `(lo, hi)`.
+    #[inline(always)]
+    fn taper(&self, alpha: f64) -> (f64, f64) {
+        // smoothstep S(x) = 3x^2 - 2x^3 on [0, 1], 1 beyond
+        let step =
+            |x: f64, w: f64| if x >= 1.0 { (1.0, 0.0) } else { (x * x * (3.0 - 2.0 * x), 6.0 * x * (1.0 - x) / w) };
+        let (a, da) = step((alpha - self.lo) / self.w_lo, self.w_lo);
+        let (b, db) = step((self.hi - alpha) / self.w_hi, self.w_hi);
+        (a * b, da * b - a * db)
+    }
+}
+
 /// The point `rho (sin th, cos th)`.
 #[inline(always)]
 fn polar(th: f64, rho: f64) -> V2 {
@@ -87,10 +122,8 @@ pub struct Bearing {
     r_race_inner: f64,
     traction_mu: f64,
     gyroscopic: bool,
-    /// `sin` of the lowest contact angle at which a raceway exists (the reverse-flank
-    /// limit `-alpha_0` of an angular-contact bearing; `-2`, no limit, for a deep-groove
-    /// bearing with `alpha_0 = 0`).
-    min_sin: f64,
+    /// Extent of the raceways in contact angle (see [`Bearing::contact`]).
+    edge: Edge,
     /// Force scale of the convergence test: the inner-contact load at a deflection
     /// of 1e-3 D (N).
     force_scale: f64,
@@ -241,7 +274,7 @@ impl Bearing {
             r_race_inner: 0.5 * (dm - d * a0.cos()),
             traction_mu: DEFAULT_TRACTION_LIMIT,
             gyroscopic: true,
-            min_sin: if a0 > 0.0 { -a0.sin() } else { -2.0 },
+            edge: Edge::new(a0),
             force_scale: (hertz_inner.stiffness * (1e-3 * d).powf(1.5)).max(1.0),
         })
     }
@@ -371,33 +404,42 @@ impl Bearing {
     /// from the ball centre to the inner groove centre (inner); `gap` the unloaded
     /// distance (`(f - 1/2) D` plus any defect); `traction` `lambda M_g / D`.
     /// Returns `h = Q n + c t` (`n = v/|v|`, `t = (n_2, -n_1)`, `c` the traction) and
-    /// `G = dh/dv = kq n n^T + (Q/|v|) P + (dc/dQ) kq t n^T + (c/|v|) J P`
-    /// (`P = I - n n^T`, `J = [[0, 1], [-1, 0]]`, `kq = dQ/d delta`).
+    /// `G = dh/dv = n q_v + (Q/|v|) P + (dc/dQ) t q_v + (c/|v|) J P`
+    /// (`P = I - n n^T`, `J = [[0, 1], [-1, 0]]`, `q_v = dQ/dv`).
     ///
-    /// A contact whose angle lies below the reverse-flank limit (`n_1 < min_sin`) is
-    /// open: the model's grooves are full tori, but an angular-contact ring has its
-    /// raceway on the thrust side only (the outer ring's counterbore, the low shoulder),
-    /// so rings pulled apart by more than the clearance `2 A0 sin(alpha_0)` separate
-    /// instead of pinching the balls between the reverse flanks of the tori. Nor is a
-    /// contact whose normal points radially inwards (`n_2 <= 0`, beyond 90 degrees) on
-    /// any raceway: that half of the torus lies off the ring, in the bearing's bore or
-    /// beyond its outer shoulder.
+    /// *Raceway extent.* The model's grooves are full tori, but a raceway covers only
+    /// contact angles `alpha = atan2(n_1, n_2)` within `(alpha_lo, 90 deg)`: an
+    /// angular-contact ring has its raceway on the thrust side (the outer ring's
+    /// counterbore is the low shoulder), `alpha_lo = -alpha_0` the mirror of the
+    /// nominal angle (a deep-groove bearing, `alpha_0 = 0`, has both flanks:
+    /// `alpha_lo = -90 deg`); beyond 90 degrees the torus lies off the ring. Rings
+    /// pulled apart by more than the clearance `2 A0 sin(alpha_0)` therefore separate
+    /// instead of pinching the balls between the reverse flanks of the tori. Towards
+    /// either end the contact ellipse runs off the land: the Hertz load is tapered to
+    /// zero by `s(alpha) Q` with a smoothstep `s` over [`Bearing`]'s edge widths (10
+    /// degrees, at most `alpha_0` on the reverse side), so that the contact law stays
+    /// continuously differentiable and the per-ball solve has a root to find; contacts
+    /// at ordinary angles are untouched. `q_v = s kq n^T + Q s'(alpha) t^T / |v|`.
     #[inline(always)]
-    fn contact(hz: &HertzContact, v: V2, gap: f64, traction: f64, mu: f64, min_sin: f64) -> ContactEval {
+    fn contact(hz: &HertzContact, v: V2, gap: f64, traction: f64, mu: f64, edge: &Edge) -> ContactEval {
         let dist = v.norm();
         let n = if dist > 0.0 { v / dist } else { V2::new(0.0, 1.0) };
         let delta = dist - gap;
-        if delta <= 0.0 || dist <= 0.0 || n.x < min_sin || n.y <= 0.0 {
+        let alpha = n.x.atan2(n.y);
+        if delta <= 0.0 || dist <= 0.0 || alpha <= edge.lo || alpha >= edge.hi {
             return ContactEval { h: V2::zeros(), g: M2::zeros(), q: 0.0, dist, n };
         }
+        let (s, ds) = edge.taper(alpha);
         let sd = delta.sqrt();
-        let q = hz.stiffness * delta * sd;
-        let kq = 1.5 * hz.stiffness * sd;
+        let q0 = hz.stiffness * delta * sd;
+        let q = s * q0;
         let t = V2::new(n.y, -n.x);
+        // dQ/dv as a row: along n from the deflection, along t from the taper
+        let qv = n.transpose() * (1.5 * hz.stiffness * sd * s) + t.transpose() * (q0 * ds / dist);
         let (c, dcdq) = if traction <= mu * q { (traction, 0.0) } else { (mu * q, mu) };
         let p = M2::identity() - n * n.transpose();
         let j = M2::new(0.0, 1.0, -1.0, 0.0);
-        let g = (n * n.transpose()) * kq + p * (q / dist) + (t * n.transpose()) * (dcdq * kq) + (j * p) * (c / dist);
+        let g = n * qv + p * (q / dist) + t * qv * dcdq + (j * p) * (c / dist);
         ContactEval { h: n * q + t * c, g, q, dist, n }
     }
 
@@ -405,8 +447,8 @@ impl Bearing {
     /// contacts.
     #[inline(always)]
     fn residual(&self, x: V2, a: V2, gaps: (f64, f64), env: &BallEnv, scale: f64) -> (V2, ContactEval, ContactEval) {
-        let ci = Self::contact(&self.hertz_inner, a - x, gaps.0, env.ti * scale, self.traction_mu, self.min_sin);
-        let co = Self::contact(&self.hertz_outer, x, gaps.1, env.to * scale, self.traction_mu, self.min_sin);
+        let ci = Self::contact(&self.hertz_inner, a - x, gaps.0, env.ti * scale, self.traction_mu, &self.edge);
+        let co = Self::contact(&self.hertz_outer, x, gaps.1, env.to * scale, self.traction_mu, &self.edge);
         let r = ci.h - co.h + V2::new(0.0, env.fc * scale);
         (r, ci, co)
     }
@@ -635,7 +677,7 @@ impl Bearing {
     fn bracketed_only(&self, a: V2, gaps: (f64, f64), env: &BallEnv, iters: &mut usize) -> Option<V2> {
         // the outer contact exists for normals between the reverse-flank limit and 90 deg
         let th_max = 0.5 * PI - 1e-3;
-        let th_min = self.min_sin.max(-1.0).asin().max(-th_max);
+        let th_min = self.edge.lo.max(-th_max);
         let rho_start = gaps.1 + (env.fc / self.hertz_outer.stiffness).powf(2.0 / 3.0);
         let mut rho_guess = rho_start;
         // g(th) with the radius of radial balance; None if that has no root.

@@ -913,3 +913,41 @@ fn huge_axial_force_is_refused_by_the_displacement_range() {
         assert!(e.to_string().contains("> 0"), "{e}");
     }
 }
+
+#[test]
+fn tangent_is_consistent_on_the_tapered_raceway_edge() {
+    // Rings pulled back to the clearance and pushed radially: the loaded balls contact
+    // the reverse flank at -5 to -15 degrees, inside the edge taper. The analytic
+    // tangent must still match central differences (same tolerance and reasoning as
+    // analytic_tangent_matches_central_differences), and the load must fall smoothly
+    // to zero towards -alpha_0.
+    let b = Bearing::new(&b7010c(), 1.0, RaceControl::Both).unwrap();
+    let a0 = b.a0();
+    let delta = [-0.45 * a0, 30e-6, 4e-6, 1e-5, -2e-5];
+    let out = eval(&b, delta, op(0.0, 0.13), &[]);
+    let tapered = out.balls.iter().filter(|x| x.q_inner > 0.0 && x.angle_inner < -5f64.to_radians()).count();
+    assert!(tapered > 0, "{:?}", out.balls);
+    for speed in [0.0, 8000.0] {
+        let w = fd_check(&b, delta, op(speed, 0.13), &[]);
+        assert!(w < 1e-5, "{speed}: {w}");
+    }
+    // the reverse thrust first grows, then falls continuously to zero as the rings are
+    // pulled further (the contact angle runs towards -15 degrees)
+    let mut last = f64::NAN;
+    let mut max_step = 0.0f64;
+    let mut peak = 0.0f64;
+    for i in 0..=200 {
+        let xi = -(0.40 + 0.2 * i as f64 / 200.0) * a0;
+        let f = eval(&b, [xi, 30e-6, 0.0, 0.0, 0.0], op(0.0, 0.0), &[]).force[0];
+        if last.is_finite() {
+            max_step = max_step.max((f - last).abs());
+        }
+        peak = peak.max(f.abs());
+        last = f;
+    }
+    assert_eq!(last, 0.0);
+    assert!(peak > 10.0, "{peak}");
+    // continuity: no jump larger than a few percent of the peak between steps of
+    // 0.1 % A0 (a switched contact would jump by the whole load)
+    assert!(max_step < 0.05 * peak, "{max_step} vs {peak}");
+}
