@@ -80,8 +80,12 @@ pub fn line_plot(path: &Path, fig: &Figure) -> Result<()> {
         let root = BitMapBackend::new(&tmp, (1000, 600)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| anyhow!("{e:?}"))?;
         let mut b = ChartBuilder::on(&root);
-        b.caption(fig.title, ("sans-serif", 22)).margin(15).x_label_area_size(45).y_label_area_size(95);
+        // a long title gets a smaller font rather than being clipped
+        let title_size = (1700.0 / fig.title.chars().count().max(1) as f64).clamp(13.0, 22.0) as u32;
+        b.caption(fig.title, ("sans-serif", title_size)).margin(15).x_label_area_size(45).y_label_area_size(95);
         let pad = 0.05 * (y1 - y0);
+        // headroom above the data for the marker labels, so that no peak hides them
+        let head = if fig.markers.is_empty() { pad } else { 0.2 * (y1 - y0) };
         if fig.log_y {
             let mut chart =
                 b.build_cartesian_2d(x0..x1, (y0 * 0.8..y1 * 1.25).log_scale()).map_err(|e| anyhow!("{e:?}"))?;
@@ -92,21 +96,21 @@ pub fn line_plot(path: &Path, fig: &Figure) -> Result<()> {
                 .label_style(("sans-serif", 14))
                 .draw()
                 .map_err(|e| anyhow!("{e:?}"))?;
-            draw_series(&mut chart, fig, y0 * 0.8, y1 * 1.25)?;
+            draw_series(&mut chart, fig, y0 * 0.8, y1 * 1.25, x1 - x0)?;
         } else {
-            let mut chart = b.build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad)).map_err(|e| anyhow!("{e:?}"))?;
-            let big = y0.abs().max(y1.abs());
-            let sci = !(1e-2..1e4).contains(&big);
-            let fmt = move |v: &f64| if sci { format!("{v:.3e}") } else { format!("{v:.3}") };
+            let mut chart = b.build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + head)).map_err(|e| anyhow!("{e:?}"))?;
+            let yfmt = tick_format(y0, y1);
+            let xfmt = tick_format(x0, x1);
             chart
                 .configure_mesh()
                 .x_desc(fig.x_label)
                 .y_desc(fig.y_label)
-                .y_label_formatter(&fmt)
+                .y_label_formatter(&yfmt)
+                .x_label_formatter(&xfmt)
                 .label_style(("sans-serif", 14))
                 .draw()
                 .map_err(|e| anyhow!("{e:?}"))?;
-            draw_series(&mut chart, fig, y0 - pad, y1 + pad)?;
+            draw_series(&mut chart, fig, y0 - pad, y1 + head, x1 - x0)?;
         }
         root.present().map_err(|e| anyhow!("{e:?}"))?;
     }
@@ -119,6 +123,7 @@ fn draw_series<'a, DB, X, Y>(
     fig: &Figure,
     ylo: f64,
     yhi: f64,
+    xspan: f64,
 ) -> Result<()>
 where
     DB: DrawingBackend + 'a,
@@ -130,9 +135,14 @@ where
         chart
             .draw_series(LineSeries::new(vec![(*x, ylo), (*x, yhi)], c.stroke_width(1)))
             .map_err(|e| anyhow!("{e:?}"))?;
-        let y_text = yhi - (yhi - ylo) * (0.04 + 0.04 * (k % 3) as f64);
+        // labels in the headroom, staggered over three rows, just right of their line
+        let y_text = yhi - (yhi - ylo) * (0.01 + 0.045 * (k % 3) as f64);
         chart
-            .draw_series(std::iter::once(Text::new(label.clone(), (*x, y_text), ("sans-serif", 13).into_font())))
+            .draw_series(std::iter::once(Text::new(
+                label.clone(),
+                (*x + 0.004 * xspan, y_text),
+                ("sans-serif", 13).into_font(),
+            )))
             .map_err(|e| anyhow!("{e:?}"))?;
     }
     for (k, s) in fig.series.iter().enumerate() {
@@ -148,8 +158,13 @@ where
                 })
                 .map(|(x, y)| (*x, *y))
                 .collect();
+        // a dense trace (more points than pixels) is drawn as its per-pixel-column
+        // extremes, with a thin line: continuous, and every peak kept
+        let dense = pts.len() > 1800;
+        let pts = if dense { min_max_decimate(&pts, 900) } else { pts };
+        let width = if dense { 1 } else { 2 };
         chart
-            .draw_series(LineSeries::new(pts, color.stroke_width(2)))
+            .draw_series(LineSeries::new(pts, color.stroke_width(width)))
             .map_err(|e| anyhow!("{e:?}"))?
             .label(s.label)
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
@@ -164,6 +179,58 @@ where
             .map_err(|e| anyhow!("{e:?}"))?;
     }
     Ok(())
+}
+
+/// Tick labels with as many digits as the axis span needs: `50`, `0.25`, `3.2e8`.
+fn tick_format(lo: f64, hi: f64) -> impl Fn(&f64) -> String {
+    let big = lo.abs().max(hi.abs());
+    let span = (hi - lo).abs().max(big * 1e-12).max(f64::MIN_POSITIVE);
+    let sci = !(1e-2..1e5).contains(&big);
+    // ~5-10 ticks: one significant digit of the tick step, plus one
+    let step_exp = (span / 8.0).log10().floor();
+    let decimals = (-step_exp).max(0.0) as usize;
+    let mantissa = ((big.log10().floor() - step_exp).max(0.0) as usize).min(6);
+    move |v: &f64| {
+        if *v == 0.0 {
+            "0".to_string()
+        } else if sci {
+            format!("{v:.mantissa$e}")
+        } else {
+            format!("{v:.decimals$}")
+        }
+    }
+}
+
+/// The points of `pts` (sorted by x) reduced to the first, smallest, largest and last of
+/// each of `columns` equal x-intervals, in x order.
+fn min_max_decimate(pts: &[(f64, f64)], columns: usize) -> Vec<(f64, f64)> {
+    let (x0, x1) = (pts[0].0, pts[pts.len() - 1].0);
+    let w = (x1 - x0) / columns as f64;
+    let mut out = Vec::with_capacity(4 * columns);
+    let mut i = 0;
+    while i < pts.len() {
+        let c = if w > 0.0 { ((pts[i].0 - x0) / w).floor() } else { 0.0 };
+        let mut j = i;
+        let (mut lo, mut hi) = (i, i);
+        while j < pts.len() && (w <= 0.0 || ((pts[j].0 - x0) / w).floor() == c) {
+            if pts[j].1 < pts[lo].1 {
+                lo = j;
+            }
+            if pts[j].1 > pts[hi].1 {
+                hi = j;
+            }
+            j += 1;
+        }
+        let mut idx = [i, lo, hi, j - 1];
+        idx.sort_unstable();
+        for (n, &k) in idx.iter().enumerate() {
+            if n == 0 || k != idx[n - 1] {
+                out.push(pts[k]);
+            }
+        }
+        i = j;
+    }
+    out
 }
 
 #[cfg(test)]
@@ -194,5 +261,24 @@ mod tests {
         assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
         assert!(bytes.len() > 5000, "a 1000x600 plot with text is several kB");
         std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn decimation_keeps_every_extreme_in_order() {
+        let pts: Vec<(f64, f64)> = (0..10_000).map(|i| (i as f64, ((i * 7919) % 1000) as f64)).collect();
+        let d = min_max_decimate(&pts, 100);
+        assert!(d.len() <= 400 && d.len() >= 100);
+        assert!(d.windows(2).all(|p| p[0].0 < p[1].0));
+        let max = |v: &[(f64, f64)]| v.iter().map(|p| p.1).fold(f64::MIN, f64::max);
+        assert_eq!(max(&d), max(&pts));
+        assert_eq!(d[0], pts[0]);
+        assert_eq!(*d.last().unwrap(), *pts.last().unwrap());
+    }
+
+    #[test]
+    fn tick_labels_have_the_digits_the_span_needs() {
+        assert_eq!(tick_format(0.0, 600.0)(&50.0), "50");
+        assert_eq!(tick_format(0.0, 0.2)(&0.05), "0.05");
+        assert_eq!(tick_format(2.8e8, 3.2e8)(&3.0e8), "3.00e8");
     }
 }

@@ -287,11 +287,10 @@ pub fn rows(_ctx: &Ctx) -> anyhow::Result<Vec<Row>> {
     }
     let xi = 0.5 * (lo + hi);
     let fa = eval(&b10, [xi, 0.0, 0.0, 0.0, 0.0], op(1000.0, 0.0), &[])?.force[0];
-    rows.push(Row::check(
+    rows.push(Row::info(
         "B7010C 1000 rpm: axial displacement giving K_yy = 1.15e8 N/m (paper Fig. 10 level)",
         format!("{:.3} um (axial force {:.1} N)", xi * 1e6, fa),
-        "information: ~2-3 um expected",
-        xi > 0.1e-6 && xi < 10e-6,
+        "~2-3 um expected; bisection inside [0.05, 10] um",
     ));
     Ok(rows)
 }

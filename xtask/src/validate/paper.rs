@@ -225,6 +225,7 @@ pub fn rows(ctx: &Ctx) -> Result<Vec<Row>> {
     let cat = Catalogue::builtin();
     let geom = cat.get("B7010C")?.kinematics();
     let mut rows = Vec::new();
+    let mut table: Vec<String> = Vec::new();
     for run in &runs {
         let r = &run.resp;
         let s = &r.summary;
@@ -289,6 +290,9 @@ pub fn rows(ctx: &Ctx) -> Result<Vec<Row>> {
             }
             continue;
         }
+        if run.name == "outer" || run.name == "inner" {
+            table.extend(paper_lines(run.name, &d, &ff));
+        }
         // ---- stiffness history ---------------------------------------------------------
         let (kmin, kmax) = kyy.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
         let drops = drop_times(&t, &kyy);
@@ -298,20 +302,20 @@ pub fn rows(ctx: &Ctx) -> Result<Vec<Row>> {
             "outer" => {
                 // one drop per ball over the defect: period 1/BPFO. Drop times are resolved
                 // to one sample (20 us) over ~30 periods: 0.5 % is several times that.
-                rows.push(Row::rel(
-                    "outer: B1 stiffness drop rate from drop times (Hz) vs BPFO",
-                    1.0 / period,
-                    ff.bpfo,
-                    5e-3,
-                ));
+                rows.push(
+                    Row::rel("outer: B1 stiffness drop rate from drop times (Hz) vs BPFO", 1.0 / period, ff.bpfo, 5e-3)
+                        .consistency(),
+                );
                 // the harmonic-sum estimate resolves ~df/10 = 0.5 Hz at 0.2 s: 0.5 %
                 let rate = pulse_rate(&t, &kyy, 50.0, 400.0);
-                rows.push(Row::rel("outer: B1 stiffness pulse rate, harmonic sum (Hz) vs BPFO", rate, ff.bpfo, 5e-3));
-                rows.push(Row::check(
+                rows.push(
+                    Row::rel("outer: B1 stiffness pulse rate, harmonic sum (Hz) vs BPFO", rate, ff.bpfo, 5e-3)
+                        .consistency(),
+                );
+                rows.push(Row::info(
                     "outer: B1 radial stiffness range (N/m)",
                     format!("{kmin:.3e} .. {kmax:.3e} (drop {:.1} %)", 100.0 * (1.0 - kmin / kmax)),
-                    "paper Fig. 10: 1.05e8 .. 1.25e8 (16 % drop); the Jones model at the paper's 10 um is ~2.7x stiffer (see ARCHITECTURE.md)",
-                    kmax > kmin && kmin > 0.0,
+                    "paper Fig. 10: 1.05e8 .. 1.25e8 (16 % drop); the Jones model at the paper's 10 um per bearing is ~2.7x stiffer (see ARCHITECTURE.md)",
                 ));
             }
             "inner" => {
@@ -319,7 +323,10 @@ pub fn rows(ctx: &Ctx) -> Result<Vec<Row>> {
                 // at azimuth phi as cos^2 phi): counting misses the shallow ones, the
                 // harmonic sum does not (resolution df/10 = 0.5 Hz at 0.2 s: 0.5 %)
                 let rate = pulse_rate(&t, &kyy, 50.0, 400.0);
-                rows.push(Row::rel("inner: B1 stiffness pulse rate, harmonic sum (Hz) vs BPFI", rate, ff.bpfi, 5e-3));
+                rows.push(
+                    Row::rel("inner: B1 stiffness pulse rate, harmonic sum (Hz) vs BPFI", rate, ff.bpfi, 5e-3)
+                        .consistency(),
+                );
                 // the drop depth changes with the defect's position in the rotating load
                 let depths = drop_depths(&t, &kyy, &drops);
                 let (dmin, dmax) = depths.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
@@ -355,7 +362,62 @@ pub fn rows(ctx: &Ctx) -> Result<Vec<Row>> {
         }
         figures(ctx, run.name, &t, &acc, &kyy, fs, &d, &ff)?;
     }
+    if !table.is_empty() {
+        let dur = runs.iter().find(|r| r.variant == PLAIN).map_or(0.0, |r| r.resp.summary.duration);
+        ctx.section(
+            "paper",
+            format!(
+                "### The paper's envelope lines, side by side\n\n\
+                 Each line the paper names in section 5, at the frequency it prints, at the frequency its own \
+                 Table 1 gives (the B7010C at 1000 rpm, nominal contact angle), and the local maximum of the \
+                 simulated squared-envelope spectrum nearest to the Table 1 value ({dur} s record, dt 10 us, \
+                 the band the diagnosis chose; amplitude relative to the strongest line below 700 Hz). The \
+                 printed 152/198 Hz are not reproduced by Table 1's own data; the simulation sits on Table 1.\n\n\
+                 | line | case | paper (Hz) | Table 1 (Hz) | simulation (Hz) | relative amplitude |\n\
+                 |---|---|---|---|---|---|\n{}\n\
+                 The front bearing's radial stiffness: the paper's Fig. 10 spans 1.05-1.25e8 N/m. With Jones' \
+                 model and the 10 um per bearing reading of the preload, B1 is about 2.7 times stiffer \
+                 (the rows above, and ARCHITECTURE.md, 'Known deviations'); a lone B7010C reaches 1.15e8 N/m \
+                 at about 2 um (bearing group). The defect signatures (drops at BPFO, BPFI modulated by the \
+                 defect's azimuth) do not depend on that level.",
+                table.join("\n")
+            ),
+        );
+    }
     Ok(rows)
+}
+
+/// The paper's named lines for the outer (fo, 2fo, 3fo, fr) or inner (fi, fi +- 2fr,
+/// 2fr) case: printed frequency, Table 1 frequency, and the simulated spectrum's local
+/// maximum nearest to the latter (within 3 bins), as markdown table rows.
+fn paper_lines(case: &str, d: &diag::Diagnosis, ff: &bearing_kinematics::FaultFrequencies) -> Vec<String> {
+    let (fo, fi, fr) = (ff.bpfo, ff.bpfi, ff.shaft);
+    let lines: Vec<(&str, f64, f64)> = if case == "outer" {
+        vec![("fo", 152.0, fo), ("2fo", 304.0, 2.0 * fo), ("3fo", 456.0, 3.0 * fo), ("fr", 16.7, fr)]
+    } else {
+        vec![
+            ("fi", 198.0, fi),
+            ("fi - 2fr", 198.0 - 33.3, fi - 2.0 * fr),
+            ("fi + 2fr", 198.0 + 33.3, fi + 2.0 * fr),
+            ("2fr", 33.3, 2.0 * fr),
+        ]
+    };
+    let es = &d.envelope_spectrum;
+    let top = es.peaks(1, es.df, 700.0).first().map_or(f64::NAN, |p| p.amplitude);
+    lines
+        .into_iter()
+        .map(|(name, printed, table)| {
+            let hw = 3.0 * es.df;
+            let found = es
+                .peaks(20, table - hw, table + hw)
+                .into_iter()
+                .min_by(|a, b| (a.hz - table).abs().total_cmp(&(b.hz - table).abs()));
+            let (f, a) = found.map_or(("none".to_string(), "-".to_string()), |p| {
+                (format!("{:.2}", p.hz), format!("{:.3}", p.amplitude / top))
+            });
+            format!("| {name} | {case} | {printed:.1} | {table:.2} | {f} | {a} |")
+        })
+        .collect()
 }
 
 /// Depth of each stiffness drop: median level minus the minimum within half a period.
@@ -437,7 +499,8 @@ fn figures(
             series: vec![Series { label: "envelope", x: &f, y: &es.values }],
             markers,
             log_y: false,
-            x_range: Some((0.0, 600.0)),
+            // from three bins up: the envelope's DC (its mean) would flatten the lines
+            x_range: Some((3.0 * es.df, 600.0)),
         },
     )?;
     Ok(())

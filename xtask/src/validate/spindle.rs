@@ -199,7 +199,7 @@ fn preload_readings(spec: &ModelSpec) -> Vec<(&'static str, ModelSpec)> {
 
 fn fig_frf(ctx: &Ctx, frf: &cli::frf::FrfReport) -> Result<()> {
     line_plot(
-        &ctx.out_dir.join("frf_reference_linear.png"),
+        &ctx.out_dir.join("spindle_frf_reference_linear.png"),
         &Figure {
             title: "Nose receptance, linear reference spindle (shaft@0, y/y)",
             x_label: "frequency (Hz)",
