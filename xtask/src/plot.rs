@@ -160,7 +160,8 @@ where
                 .collect();
         // a dense trace (more points than pixels) is drawn as its per-pixel-column
         // extremes, with a thin line: continuous, and every peak kept
-        let dense = pts.len() > 1800;
+        // (only a trace, x increasing; an orbit is drawn point by point)
+        let dense = pts.len() > 1800 && pts.windows(2).all(|p| p[0].0 <= p[1].0);
         let pts = if dense { min_max_decimate(&pts, 900) } else { pts };
         let width = if dense { 1 } else { 2 };
         chart

@@ -293,6 +293,9 @@ pub fn rows(ctx: &Ctx) -> Result<Vec<Row>> {
         if run.name == "outer" || run.name == "inner" {
             table.extend(paper_lines(run.name, &d, &ff));
         }
+        if run.name == "outer" {
+            orbit(ctx, r)?;
+        }
         // ---- stiffness history ---------------------------------------------------------
         let (kmin, kmax) = kyy.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
         let drops = drop_times(&t, &kyy);
@@ -545,6 +548,30 @@ fn measured_figures(ctx: &Ctx, run: &Run, t: &[f64], acc: &[f64], d: &diag::Diag
             x_label: "time (s)",
             y_label: "acceleration (m/s^2)",
             series: vec![Series { label: "a_y", x: &t[..n], y: &acc[..n] }],
+            markers: vec![],
+            log_y: false,
+            x_range: None,
+        },
+    )
+}
+
+/// The nose orbit (z against y displacement) of the outer-race case, in um.
+fn orbit(ctx: &Ctx, r: &Response) -> Result<()> {
+    let um = |c: &str| -> Result<Vec<f64>> {
+        Ok(r.column(c).ok_or_else(|| anyhow!("no column {c}"))?.iter().map(|v| v * 1e6).collect())
+    };
+    let (y, z) = (um("shaft@0.0:y:disp")?, um("shaft@0.0:z:disp")?);
+    // the static deflection sits at the centre of the orbit: show the dynamic part
+    let (my, mz) = (y.iter().sum::<f64>() / y.len() as f64, z.iter().sum::<f64>() / z.len() as f64);
+    let y: Vec<f64> = y.iter().map(|v| v - my).collect();
+    let z: Vec<f64> = z.iter().map(|v| v - mz).collect();
+    line_plot(
+        &ctx.out_dir.join("paper_outer_orbit.png"),
+        &Figure {
+            title: &format!("outer: nose orbit about its mean ({my:.2}, {mz:.2}) um"),
+            x_label: "y displacement (um)",
+            y_label: "z displacement (um)",
+            series: vec![Series { label: "orbit", x: &y, y: &z }],
             markers: vec![],
             log_y: false,
             x_range: None,
