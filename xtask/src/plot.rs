@@ -182,6 +182,78 @@ where
     Ok(())
 }
 
+/// A kurtogram-style map: one row per level (`(label, cell width in x units, values)`,
+/// cell `i` spanning `[i, i+1] * width`), coloured from dark (0) to yellow (the
+/// largest value), with a colour bar's end values in the title line.
+pub fn heat_map(path: &Path, title: &str, x_label: &str, rows: &[(String, f64, Vec<f64>)]) -> Result<()> {
+    register_font();
+    let vmax = rows.iter().flat_map(|r| r.2.iter().copied()).filter(|v| v.is_finite()).fold(0.0, f64::max);
+    let xmax = rows.iter().map(|r| r.1 * r.2.len() as f64).fold(0.0, f64::max);
+    if !(vmax > 0.0 && xmax > 0.0) {
+        return Err(anyhow!("{title}: nothing to draw"));
+    }
+    let tmp = path.with_extension("partial.png");
+    {
+        let root = BitMapBackend::new(&tmp, (1000, 600)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| anyhow!("{e:?}"))?;
+        let caption = format!("{title} (colour: 0 dark .. {vmax:.2} yellow)");
+        let size = (1700.0 / caption.chars().count().max(1) as f64).clamp(13.0, 22.0) as u32;
+        let n = rows.len();
+        let mut chart = ChartBuilder::on(&root)
+            .caption(caption, ("sans-serif", size))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d(0.0..xmax, 0.0..n as f64)
+            .map_err(|e| anyhow!("{e:?}"))?;
+        let labels: Vec<String> = rows.iter().map(|r| r.0.clone()).collect();
+        let xfmt = tick_format(0.0, xmax);
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc(x_label)
+            .y_desc("level")
+            .x_label_formatter(&xfmt)
+            .y_labels(n.min(30))
+            .y_label_formatter(&|v: &f64| {
+                let i = (n as f64 - v - 0.5).round();
+                if (0.0..n as f64).contains(&i) { labels[i as usize].clone() } else { String::new() }
+            })
+            .label_style(("sans-serif", 13))
+            .draw()
+            .map_err(|e| anyhow!("{e:?}"))?;
+        for (i, (_, w, vals)) in rows.iter().enumerate() {
+            // level 0 at the top
+            let (y0, y1) = ((n - 1 - i) as f64, (n - i) as f64);
+            chart
+                .draw_series(vals.iter().enumerate().map(|(j, v)| {
+                    let c = colour((v / vmax).clamp(0.0, 1.0));
+                    Rectangle::new([(j as f64 * w, y0), ((j + 1) as f64 * w, y1)], c.filled())
+                }))
+                .map_err(|e| anyhow!("{e:?}"))?;
+        }
+        root.present().map_err(|e| anyhow!("{e:?}"))?;
+    }
+    std::fs::rename(&tmp, path)?;
+    Ok(())
+}
+
+/// A dark-blue to yellow colour scale (viridis-like), `t` in [0, 1].
+fn colour(t: f64) -> RGBColor {
+    const STOPS: [(f64, [f64; 3]); 5] = [
+        (0.0, [68.0, 1.0, 84.0]),
+        (0.25, [59.0, 82.0, 139.0]),
+        (0.5, [33.0, 145.0, 140.0]),
+        (0.75, [94.0, 201.0, 98.0]),
+        (1.0, [253.0, 231.0, 37.0]),
+    ];
+    let k = STOPS.iter().position(|s| s.0 >= t).unwrap_or(4).max(1);
+    let (a, b) = (STOPS[k - 1], STOPS[k]);
+    let u = ((t - a.0) / (b.0 - a.0)).clamp(0.0, 1.0);
+    let c = |i: usize| (a.1[i] + u * (b.1[i] - a.1[i])).round() as u8;
+    RGBColor(c(0), c(1), c(2))
+}
+
 /// Tick labels with as many digits as the axis span needs: `50`, `0.25`, `3.2e8`.
 fn tick_format(lo: f64, hi: f64) -> impl Fn(&f64) -> String {
     let big = lo.abs().max(hi.abs());

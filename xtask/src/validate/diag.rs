@@ -2,7 +2,7 @@
 //! answers on synthetic signals, and the fault verdicts on every measured record of
 //! `data/real` (MFPT), including the healthy baseline.
 use super::{Ctx, Row};
-use crate::plot::{Figure, Series, line_plot};
+use crate::plot::{Figure, Series, heat_map, line_plot};
 use bearing_kinematics::KinematicGeometry;
 use diag::io::{ReadOptions, read_signal};
 use diag::synth::{ImpulseTrain, impulse_train};
@@ -206,9 +206,27 @@ fn measured(ctx: &Ctx, rows: &mut Vec<Row>) -> anyhow::Result<()> {
                     (2.0 * ff.bsf, "2BSF".into()),
                 ],
                 log_y: false,
-                x_range: Some((0.0, 500.0)),
+                // from two bins up: the DC bin is the squared envelope's mean
+                x_range: Some((2.0 * es.df, 500.0)),
             },
         )?;
+        if r.file == "mfpt_outer_race_1.f64"
+            && let Some(k) = &d.kurtogram
+        {
+            let rows: Vec<(String, f64, Vec<f64>)> =
+                k.levels.iter().map(|l| (format!("{:.1}", l.level), l.bandwidth_hz, l.kurtosis.clone())).collect();
+            heat_map(
+                &ctx.out_dir.join("diag_kurtogram_mfpt_outer_race_1.png"),
+                &format!(
+                    "{}: fast kurtogram (spectral kurtosis), best {:.0}-{:.0} Hz",
+                    r.file,
+                    k.best.centre_hz - 0.5 * k.best.bandwidth_hz,
+                    k.best.centre_hz + 0.5 * k.best.bandwidth_hz
+                ),
+                "frequency (Hz)",
+                &rows,
+            )?;
+        }
     }
     // readers reject a truncated copy
     let src = std::fs::read(ctx.data("real/mfpt_outer_race_1.f64"))?;
