@@ -24,6 +24,39 @@ fn par() -> Par {
     Par::Seq
 }
 
+/// Working-memory budget of the dense kernels (bytes): 2 GiB. Dense paths (the dense
+/// eigen-solvers, full state-space complex modes, dense structural damping, dense FRF
+/// solves) estimate their memory from the problem size first and return
+/// [`FeError::TooLarge`] above it instead of failing to allocate. With the estimates below
+/// the dense undamped solver reaches about 5800 DOFs, full complex modes about 3300;
+/// larger models use the sparse subspace iteration, the reduced modal basis and
+/// [`complex_modes_damped`] / [`receptance_damped`], which build no `n x n` matrix.
+pub const DENSE_MEMORY_LIMIT: u64 = 2 << 30;
+
+/// Refuses an analysis whose estimated working memory, `n_mats` dense `n x n` f64
+/// matrices plus `extra` bytes, is above [`DENSE_MEMORY_LIMIT`]. Overflow-free (f64).
+fn check_memory(what: &'static str, n: usize, n_mats: f64, extra: f64) -> Result<(), FeError> {
+    let bytes = n_mats * 8.0 * (n as f64) * (n as f64) + extra;
+    if bytes > DENSE_MEMORY_LIMIT as f64 {
+        return Err(FeError::TooLarge {
+            what,
+            n_dof: n,
+            needed_mb: (bytes / 1e6).ceil().min(u64::MAX as f64) as u64,
+            limit_mb: DENSE_MEMORY_LIMIT / 1_000_000,
+        });
+    }
+    Ok(())
+}
+
+/// Whether the dense undamped eigen-solver fits [`DENSE_MEMORY_LIMIT`] for `n` DOFs.
+pub fn dense_modes_fit(n: usize) -> bool {
+    check_memory("", n, DENSE_MODES_MATS, 0.0).is_ok()
+}
+
+/// Dense `n x n` matrices alive at once in [`dense_modes`] (M, L, K, the congruence
+/// copies, eigenvectors, scratch).
+const DENSE_MODES_MATS: f64 = 8.0;
+
 fn check_square(what: &'static str, a: &Sp, n: usize) -> Result<(), FeError> {
     if a.nrows() != n || a.ncols() != n {
         return Err(FeError::DimensionMismatch { what, expected: n, got: a.nrows().max(a.ncols()) });
@@ -111,6 +144,7 @@ pub struct RealModes {
 
 /// Dense Cholesky factor `L` of `M = L L^T`.
 fn mass_cholesky(m: &Sp) -> Result<Mat<f64>, FeError> {
+    check_memory("dense Cholesky factorisation of M", m.nrows(), 2.0, 0.0)?;
     let Md = m.to_dense();
     let llt = Md.llt(Side::Lower).map_err(|e| match e {
         faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot { index } => FeError::Singular {
@@ -176,6 +210,10 @@ fn subspace_modes(m: &Sp, k: &Sp, n_modes: usize, start: Option<&Mat<f64>>) -> O
         return None;
     }
     let p = (2 * nm).max(nm + 8).min(n);
+    // blocks of n x p (Q, X, K X, M X, the products) and p x p Ritz matrices
+    if check_memory("subspace iteration", p, 8.0, 10.0 * 8.0 * n as f64 * p as f64).is_err() {
+        return None;
+    }
     let Md = |x: MatRef<'_, f64>| sparse_times_dense(m, x);
     let Kd = |x: MatRef<'_, f64>| sparse_times_dense(k, x);
     let diag = |a: &Sp, i: usize| -> f64 {
@@ -324,6 +362,7 @@ const SUBSPACE_MIN_DOF: usize = 1500;
 /// All-dense path of [`natural_modes`].
 fn dense_modes(m: &Sp, k: &Sp, n_modes: usize) -> Result<RealModes, FeError> {
     let n = m.nrows();
+    check_memory("dense undamped eigen-solution", n, DENSE_MODES_MATS, 0.0)?;
     let L = mass_cholesky(m)?;
     let mut A = congruence(L.as_ref(), k.to_dense().as_ref());
     for i in 0..n {
@@ -378,6 +417,12 @@ pub enum Damping {
 pub fn structural_damping(m: &Sp, k: &Sp, damping: &Damping) -> Result<Mat<f64>, FeError> {
     let n = m.nrows();
     check_square("structural_damping: K", k, n)?;
+    let mats = match damping {
+        Damping::None => 1.0,
+        Damping::Rayleigh { .. } => 3.0,
+        _ => DENSE_MODES_MATS + 3.0,
+    };
+    check_memory("dense structural damping matrix", n, mats, 0.0)?;
     let ratios: Vec<f64> = match damping {
         Damping::None => return Ok(Mat::zeros(n, n)),
         Damping::Rayleigh { alpha, beta } => {
@@ -503,6 +548,8 @@ fn classify(ff: f64, has_pairs: bool) -> Whirl {
 /// positive-frequency eigenvalues and the displacement parts of their eigenvectors.
 fn state_space_modes(K: MatRef<'_, f64>, C: MatRef<'_, f64>) -> Result<(Vec<c64>, Mat<c64>), FeError> {
     let n = K.nrows();
+    // A (2n x 2n real), its complex eigenvectors and the solver's scratch
+    check_memory("state-space complex eigen-solution", n, 24.0, 0.0)?;
     // scaled state u = (s y, y'): A = [0, s I; -K/s, -C]. With s ~ sqrt(|K|) the blocks have
     // the size of a frequency and the eigenvalue error is ~eps w_max instead of
     // ~eps w_max^2 for the unscaled form (which costs 1e-7 relative on the lowest modes
@@ -602,15 +649,73 @@ fn complex_modes_warm(
     basis: ModalBasis,
     warm: &mut Option<Mat<f64>>,
 ) -> Result<ComplexModes, FeError> {
+    let extra = match extra_c {
+        Some(e) => Extra::Dense(e),
+        None => Extra::None,
+    };
+    complex_modes_extra(sys, extra, n_modes, whirl_pairs, basis, warm)
+}
+
+/// Extra (structural) damping of an analysis: none, a dense matrix, or a damping model
+/// projected on the modal basis without forming an `n x n` matrix.
+#[derive(Clone, Copy)]
+enum Extra<'a> {
+    None,
+    Dense(&'a Mat<f64>),
+    Model(&'a Damping),
+}
+
+/// Damped complex modes of `M x'' + (C + C_s) x' + K x = 0` on a reduced basis of the
+/// lowest `n_basis` undamped modes of `(M, K)`, with the structural damping `C_s` given as
+/// a [`Damping`] model instead of a dense matrix: on the basis, the modal damping of
+/// [`structural_damping`] is exactly `diag(2 zeta_r omega_r)` (its `Phi` contains the
+/// basis, and `Phi_b^T M Phi = [I 0]`), and Rayleigh damping is
+/// `alpha I + beta Phi_b^T K Phi_b`. So this equals
+/// `complex_modes(sys, Some(&structural_damping(..)), .., ModalBasis::Reduced(n_basis))` up
+/// to round-off, with memory `O(n n_basis)` instead of `O(n^2)`: the path for models too
+/// large for dense matrices (see [`DENSE_MEMORY_LIMIT`]).
+pub fn complex_modes_damped(
+    sys: &LinearSystem,
+    damping: &Damping,
+    n_modes: usize,
+    whirl_pairs: &[(usize, usize)],
+    n_basis: usize,
+) -> Result<ComplexModes, FeError> {
+    complex_modes_extra(sys, Extra::Model(damping), n_modes, whirl_pairs, ModalBasis::Reduced(n_basis), &mut None)
+}
+
+fn complex_modes_extra(
+    sys: &LinearSystem,
+    extra: Extra<'_>,
+    n_modes: usize,
+    whirl_pairs: &[(usize, usize)],
+    basis: ModalBasis,
+    warm: &mut Option<Mat<f64>>,
+) -> Result<ComplexModes, FeError> {
     let n = sys.m.nrows();
     if n == 0 {
         return Err(FeError::Empty);
     }
     check_square("complex_modes: C", &sys.c, n)?;
     check_square("complex_modes: K", &sys.k, n)?;
+    let extra_c = match extra {
+        Extra::Dense(e) => Some(e),
+        _ => None,
+    };
     check_dense("complex_modes: extra_c", extra_c, n)?;
     match basis {
         ModalBasis::Full => {
+            if let Extra::Model(d) = extra
+                && *d != Damping::None
+            {
+                return Err(FeError::invalid(
+                    "complex_modes: basis",
+                    f64::NAN,
+                    "a damping model needs a reduced basis (give a dense matrix for the full one)",
+                ));
+            }
+            // L, K, C, the congruences, and the state-space solve (2n x 2n)
+            check_memory("full state-space complex modes", n, 5.0 + 24.0, 0.0)?;
             let L = mass_cholesky(&sys.m)?;
             let mut Cd = sys.c.to_dense();
             if let Some(e) = extra_c {
@@ -644,7 +749,7 @@ fn complex_modes_warm(
                 None => natural_modes(&sys.m, &sys.k, nb)?,
             };
             let Phi = &modes.shapes;
-            let (Kr, Cr) = project(sys, extra_c, Phi.as_ref());
+            let (Kr, Cr) = project(sys, extra, &modes)?;
             let (vals, Q) = state_space_modes(Kr.as_ref(), Cr.as_ref())?;
             let X = real_times_complex(Phi.as_ref(), Q.as_ref());
             finish_modes(vals, X, n_modes, whirl_pairs)
@@ -652,14 +757,52 @@ fn complex_modes_warm(
     }
 }
 
-/// `Phi^T K Phi` and `Phi^T (C + C_extra) Phi`.
-fn project(sys: &LinearSystem, extra_c: Option<&Mat<f64>>, Phi: MatRef<'_, f64>) -> (Mat<f64>, Mat<f64>) {
+/// `Phi^T K Phi` and `Phi^T (C + C_extra) Phi` for the mass-normalised undamped modes
+/// `modes` of `(M, K)` (see [`complex_modes_damped`] for a damping model).
+fn project(sys: &LinearSystem, extra: Extra<'_>, modes: &RealModes) -> Result<(Mat<f64>, Mat<f64>), FeError> {
+    let Phi = modes.shapes.as_ref();
     let KPhi = sparse_times_dense(&sys.k, Phi);
     let mut CPhi = sparse_times_dense(&sys.c, Phi);
-    if let Some(e) = extra_c {
+    if let Extra::Dense(e) = extra {
         CPhi += e * Phi;
     }
-    (Phi.transpose() * &KPhi, Phi.transpose() * &CPhi)
+    let Kr = Phi.transpose() * &KPhi;
+    let mut Cr = Phi.transpose() * &CPhi;
+    if let Extra::Model(d) = extra {
+        let nb = Phi.ncols();
+        let ratio_of: Box<dyn Fn(usize) -> f64> = match d {
+            Damping::None => return Ok((Kr, Cr)),
+            Damping::Rayleigh { alpha, beta } => {
+                for (f, v) in [("damping.alpha", *alpha), ("damping.beta", *beta)] {
+                    if !v.is_finite() || v < 0.0 {
+                        return Err(FeError::invalid(f, v, "must be finite and >= 0"));
+                    }
+                }
+                let Mr = Phi.transpose() * sparse_times_dense(&sys.m, Phi);
+                Cr += Mr * faer::Scale(*alpha) + &Kr * faer::Scale(*beta);
+                return Ok((Kr, Cr));
+            }
+            Damping::Modal { ratio } => {
+                let z = *ratio;
+                Box::new(move |_| z)
+            }
+            Damping::ModalPerMode(v) => {
+                if v.is_empty() {
+                    return Err(FeError::invalid("damping.ratios", f64::NAN, "list of modal ratios is empty"));
+                }
+                let v = v.clone();
+                Box::new(move |r| v[r.min(v.len() - 1)])
+            }
+        };
+        for r in 0..nb {
+            let z = ratio_of(r);
+            if !z.is_finite() || z < 0.0 {
+                return Err(FeError::invalid("damping.ratio", z, "must be finite and >= 0"));
+            }
+            Cr[(r, r)] += 2.0 * z * modes.eigenvalues[r].max(0.0).sqrt();
+        }
+    }
+    Ok((Kr, Cr))
 }
 
 fn real_times_complex(A: MatRef<'_, f64>, B: MatRef<'_, c64>) -> Mat<c64> {
@@ -773,23 +916,48 @@ pub fn receptance(
 ) -> Result<Vec<c64>, FeError> {
     let method = match extra_c {
         None => FrfMethod::Direct,
-        Some(_) => {
-            let fmax = freqs_hz.iter().copied().filter(|f| f.is_finite()).fold(0.0, f64::max);
-            // grow the basis until it reaches 5 f_max (the subspace solver is cheap for few modes)
-            let n = sys.n_dof();
-            let mut nb = 20.min(n);
-            loop {
-                let modes = natural_modes(&sys.m, &sys.k, nb)?;
-                let top = modes.frequencies_hz.last().copied().unwrap_or(0.0);
-                if top >= 5.0 * fmax || nb == n {
-                    break;
-                }
-                nb = (2 * nb).min(n);
-            }
-            FrfMethod::Modal { n_basis: nb, residual: true }
-        }
+        Some(_) => FrfMethod::Modal { n_basis: frf_basis_size(sys, freqs_hz)?, residual: true },
     };
     receptance_with(sys, extra_c, input_dof, output_dof, freqs_hz, method)
+}
+
+/// Modal basis of the FRF with structural damping: 20 undamped modes doubled until the
+/// highest reaches 5 times the highest requested frequency.
+fn frf_basis_size(sys: &LinearSystem, freqs_hz: &[f64]) -> Result<usize, FeError> {
+    let fmax = freqs_hz.iter().copied().filter(|f| f.is_finite()).fold(0.0, f64::max);
+    // grow the basis until it reaches 5 f_max (the subspace solver is cheap for few modes)
+    let n = sys.n_dof();
+    let mut nb = 20.min(n);
+    loop {
+        let modes = natural_modes(&sys.m, &sys.k, nb)?;
+        let top = modes.frequencies_hz.last().copied().unwrap_or(0.0);
+        if top >= 5.0 * fmax || nb == n {
+            return Ok(nb);
+        }
+        nb = (2 * nb).min(n);
+    }
+}
+
+/// [`receptance`] with the structural damping given as a [`Damping`] model instead of
+/// a dense matrix: modal superposition with the static residual on the same basis as
+/// [`receptance`] (20 modes doubled until 5 f_max), the damping projected exactly on it
+/// as in [`complex_modes_damped`]. Equal to `receptance(sys, Some(&structural_damping(..)),
+/// ..)` up to round-off, without any `n x n` matrix; [`Damping::None`] is the exact
+/// sparse direct solve.
+pub fn receptance_damped(
+    sys: &LinearSystem,
+    damping: &Damping,
+    input_dof: usize,
+    output_dof: usize,
+    freqs_hz: &[f64],
+) -> Result<Vec<c64>, FeError> {
+    if *damping == Damping::None {
+        return receptance_with(sys, None, input_dof, output_dof, freqs_hz, FrfMethod::Direct);
+    }
+    check_frf_inputs(sys, None, input_dof, output_dof, freqs_hz)?;
+    let nb = frf_basis_size(sys, freqs_hz)?;
+    let out = receptance_modal(sys, Extra::Model(damping), input_dof, output_dof, freqs_hz, nb, true)?;
+    check_frf_finite(out, input_dof)
 }
 
 /// Receptance with an explicit [`FrfMethod`].
@@ -801,6 +969,30 @@ pub fn receptance_with(
     freqs_hz: &[f64],
     method: FrfMethod,
 ) -> Result<Vec<c64>, FeError> {
+    check_frf_inputs(sys, extra_c, input_dof, output_dof, freqs_hz)?;
+    let out = match method {
+        FrfMethod::Direct => match extra_c {
+            None => receptance_sparse(sys, input_dof, output_dof, freqs_hz)?,
+            Some(e) => receptance_dense(sys, e, input_dof, output_dof, freqs_hz)?,
+        },
+        FrfMethod::Modal { n_basis, residual } => {
+            let extra = match extra_c {
+                Some(e) => Extra::Dense(e),
+                None => Extra::None,
+            };
+            receptance_modal(sys, extra, input_dof, output_dof, freqs_hz, n_basis, residual)?
+        }
+    };
+    check_frf_finite(out, input_dof)
+}
+
+fn check_frf_inputs(
+    sys: &LinearSystem,
+    extra_c: Option<&Mat<f64>>,
+    input_dof: usize,
+    output_dof: usize,
+    freqs_hz: &[f64],
+) -> Result<(), FeError> {
     let n = sys.m.nrows();
     if n == 0 {
         return Err(FeError::Empty);
@@ -816,15 +1008,10 @@ pub fn receptance_with(
     if let Some(&f) = freqs_hz.iter().find(|f| !f.is_finite() || **f < 0.0) {
         return Err(FeError::invalid("receptance: frequency", f, "must be finite and >= 0"));
     }
-    let out = match method {
-        FrfMethod::Direct => match extra_c {
-            None => receptance_sparse(sys, input_dof, output_dof, freqs_hz)?,
-            Some(e) => receptance_dense(sys, e, input_dof, output_dof, freqs_hz)?,
-        },
-        FrfMethod::Modal { n_basis, residual } => {
-            receptance_modal(sys, extra_c, input_dof, output_dof, freqs_hz, n_basis, residual)?
-        }
-    };
+    Ok(())
+}
+
+fn check_frf_finite(out: Vec<c64>, input_dof: usize) -> Result<Vec<c64>, FeError> {
     if out.iter().any(|h| !h.re.is_finite() || !h.im.is_finite()) {
         return Err(FeError::Singular {
             what: "dynamic stiffness",
@@ -918,6 +1105,7 @@ fn receptance_dense(
     freqs: &[f64],
 ) -> Result<Vec<c64>, FeError> {
     let n = sys.m.nrows();
+    check_memory("dense receptance", n, 8.0, 0.0)?;
     let Md = sys.m.to_dense();
     let Kd = sys.k.to_dense();
     let Cd = sys.c.to_dense() + extra_c;
@@ -935,7 +1123,7 @@ fn receptance_dense(
 
 fn receptance_modal(
     sys: &LinearSystem,
-    extra_c: Option<&Mat<f64>>,
+    extra: Extra<'_>,
     input: usize,
     output: usize,
     freqs: &[f64],
@@ -949,7 +1137,7 @@ fn receptance_modal(
     let modes = natural_modes(&sys.m, &sys.k, n_basis)?;
     let Phi = &modes.shapes;
     let nb = Phi.ncols();
-    let (Kr, Cr) = project(sys, extra_c, Phi.as_ref());
+    let (Kr, Cr) = project(sys, extra, &modes)?;
     // static residual of the truncated modes at (output, input)
     let mut res = 0.0;
     if residual && nb < n {

@@ -134,6 +134,21 @@ pub enum FeError {
     /// A dense or sparse factorisation or eigen-solver failed.
     #[error("numerical failure in {0}")]
     Numerical(&'static str),
+    /// An analysis would need more working memory than
+    /// [`analysis::DENSE_MEMORY_LIMIT`]; refused before allocating.
+    #[error(
+        "{what} of {n_dof} DOFs needs about {needed_mb} MB of dense matrices, above the {limit_mb} MB limit: coarsen the mesh (max_element_length, elements) or ask for fewer modes"
+    )]
+    TooLarge {
+        /// Which analysis.
+        what: &'static str,
+        /// Size of the problem (DOFs, or basis vectors for reduced problems).
+        n_dof: usize,
+        /// Estimated working memory (MB).
+        needed_mb: u64,
+        /// The limit (MB).
+        limit_mb: u64,
+    },
 }
 
 impl FeError {

@@ -3,8 +3,15 @@
 //!
 //! Speeds are given in rpm on the command line and converted to rad/s once, here at
 //! the edge; everything else is SI.
+//!
+//! Output and errors: every subcommand writes its results through
+//! [`cli::common::stdout`], whose write errors come back as `io::Error`s. A closed
+//! pipe (`spindle modal M | head -1`) ends the program quietly with exit code 0, here in
+//! one place ([`is_broken_pipe`]); a panic hook does the same for any remaining
+//! `println!`. Every other error prints its chain of causes once each, shortened to
+//! [`MAX_ERROR_BYTES`], and exits with code 1.
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use spindle_dynamics::cli;
 
 /// Machine-tool spindle dynamics with defective ball bearings.
@@ -33,8 +40,61 @@ enum Command {
     Spectrum(cli::spectrum::Args),
 }
 
+/// Longest error message printed (bytes): longer ones are cut with an ellipsis.
+const MAX_ERROR_BYTES: usize = 400;
+
+/// Whether a cause of `e` is a write to a closed pipe.
+fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| c.downcast_ref::<std::io::Error>().is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe))
+}
+
+/// The causes of `e` joined by ": ", each printed once: a cause whose text the message so
+/// far already contains (an error that prints its source and also returns it as its
+/// `source()`) is skipped. Cut at [`MAX_ERROR_BYTES`].
+fn error_text(e: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in e.chain() {
+        let c = cause.to_string();
+        let c = c.trim();
+        if c.is_empty() || text.contains(c) {
+            continue;
+        }
+        if !text.is_empty() {
+            text.push_str(": ");
+        }
+        text.push_str(c);
+    }
+    // one line: messages from parsers may carry the offending source line
+    let mut text = text.split_whitespace().collect::<Vec<_>>().join(" ");
+    if text.len() > MAX_ERROR_BYTES {
+        let mut cut = MAX_ERROR_BYTES - 3;
+        while !text.is_char_boundary(cut) {
+            cut -= 1;
+        }
+        text.truncate(cut);
+        text.push_str("...");
+    }
+    text
+}
+
 fn main() {
-    let cli = Cli::parse();
+    // a `print!` that meets a closed pipe panics: end quietly instead
+    let default_hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let msg = info
+            .payload()
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| info.payload().downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if msg.starts_with("failed printing to std") && msg.contains("Broken pipe") {
+            std::process::exit(0);
+        }
+        default_hook(info)
+    }));
+    // negative numbers are values, not flags (`--speed -100` is then refused for its sign)
+    let matches = Cli::command().mut_subcommands(|c| c.allow_negative_numbers(true)).get_matches();
+    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
     let result = match cli.command {
         Command::Modal(a) => cli::modal::run(a),
         Command::Campbell(a) => cli::campbell::run(a),
@@ -45,7 +105,10 @@ fn main() {
         Command::Spectrum(a) => cli::spectrum::run(a),
     };
     if let Err(e) = result {
-        eprintln!("error: {e:#}");
+        if is_broken_pipe(&e) {
+            std::process::exit(0);
+        }
+        eprintln!("error: {}", error_text(&e));
         std::process::exit(1);
     }
 }

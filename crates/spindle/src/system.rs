@@ -18,7 +18,7 @@
 use anyhow::{Context, Result, anyhow, bail};
 use bearing_jones::{Bearing, BearingOutput, BearingState, OperatingPoint};
 use faer::Mat;
-use fe_core::analysis::{self, ComplexModes, Damping, ModalBasis, RealModes};
+use fe_core::analysis::{self, ComplexModes, Damping, RealModes};
 use fe_core::{BeamElement, Coupling5, Disk, Dof, FeModel, LinearSystem, Material, ShearCoefficient};
 
 use crate::catalogue::Catalogue;
@@ -593,18 +593,31 @@ impl SpindleSystem {
     }
 
     /// Damped gyroscopic complex modes at `omega`.
+    ///
+    /// On the reduced modal basis of [`reduced_basis_size`] modes, with the structural
+    /// damping projected on it ([`analysis::complex_modes_damped`]): no `n x n` matrix is
+    /// built, so fine meshes beyond the dense limit run too.
     pub fn complex_modes(&mut self, omega: f64, n_modes: usize) -> Result<ComplexModes> {
-        let (sys, c) = self.linear_system(omega)?;
+        let sys = self.linear_system_sparse(omega)?;
         let pairs = self.whirl_pairs();
-        let basis = ModalBasis::Reduced(reduced_basis_size(n_modes, self.n_dof()));
-        Ok(analysis::complex_modes(&sys, Some(&c), n_modes, &pairs, basis)?)
+        let nb = reduced_basis_size(n_modes, self.n_dof());
+        Ok(analysis::complex_modes_damped(&sys, &self.damping_model(), n_modes, &pairs, nb)?)
     }
 
     /// Receptance `out / in` (m/N or rad/(N m) ...) at frequencies `freqs_hz`, speed
-    /// `omega`.
+    /// `omega` (modal superposition with the structural damping projected on the basis,
+    /// [`analysis::receptance_damped`]).
     pub fn receptance(&mut self, omega: f64, input: usize, output: usize, freqs_hz: &[f64]) -> Result<Vec<faer::c64>> {
-        let (sys, c) = self.linear_system(omega)?;
-        Ok(analysis::receptance(&sys, Some(&c), input, output, freqs_hz)?)
+        let sys = self.linear_system_sparse(omega)?;
+        Ok(analysis::receptance_damped(&sys, &self.damping_model(), input, output, freqs_hz)?)
+    }
+
+    /// The linearised sparse system at `omega` (bearings at their tangent, C with
+    /// `omega G`), without the structural damping.
+    fn linear_system_sparse(&mut self, omega: f64) -> Result<LinearSystem> {
+        self.linearise(omega)?;
+        let mats = self.fe.assemble()?;
+        Ok(mats.at_speed(omega, self.spec.centrifugal_softening))
     }
 }
 

@@ -1,5 +1,6 @@
 //! `spindle campbell MODEL --speeds FROM:TO:COUNT [--modes N] [--json]`.
 
+use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::{Result, anyhow};
@@ -86,8 +87,10 @@ pub fn report(args: &Args) -> Result<CampbellReport> {
 /// Runs `spindle campbell`.
 pub fn run(args: Args) -> Result<()> {
     let r = report(&args)?;
+    let mut o = super::common::stdout();
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&r)?);
+        writeln!(o, "{}", serde_json::to_string_pretty(&r)?)?;
+        o.flush()?;
         return Ok(());
     }
     for (i, rpm) in r.speeds_rpm.iter().enumerate() {
@@ -96,7 +99,8 @@ pub fn run(args: Args) -> Result<()> {
             .zip(&r.whirl[i])
             .map(|(f, w)| format!("{f:9.2} {}", &w[..1].to_uppercase()))
             .collect();
-        println!("{rpm:>9.0} rpm: {}", cells.join(" "));
+        writeln!(o, "{rpm:>9.0} rpm: {}", cells.join(" "))?;
     }
+    o.flush()?;
     Ok(())
 }

@@ -50,11 +50,22 @@ pub fn check_rpm(rpm: f64, flag: &str) -> Result<f64> {
     }
 }
 
+/// Standard output for a subcommand's results, buffered. Writes return `io::Error`s
+/// instead of panicking as `print!` does; the binary ends quietly (exit code 0) when the
+/// error is a closed pipe (`spindle modal M | head -1`). Call `flush()` at the end so
+/// that its error is seen too.
+pub fn stdout() -> std::io::BufWriter<std::io::Stdout> {
+    std::io::BufWriter::new(std::io::stdout())
+}
+
 /// Writes `text` to `path` atomically (temporary file + rename), or to stdout for `None`.
 pub fn emit(text: &str, path: Option<&Path>) -> Result<()> {
     match path {
         None => {
-            print!("{text}");
+            use std::io::Write;
+            let mut o = stdout();
+            o.write_all(text.as_bytes())?;
+            o.flush()?;
             Ok(())
         }
         Some(p) => {

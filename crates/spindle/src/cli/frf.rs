@@ -1,5 +1,6 @@
 //! `spindle frf MODEL --in BEAM@X:DIR --out BEAM@X:DIR [--fmax HZ] [--points N] [--json|--csv]`.
 
+use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::{Result, bail};
@@ -112,20 +113,22 @@ pub fn report(args: &Args) -> Result<FrfReport> {
 /// Runs `spindle frf`.
 pub fn run(args: Args) -> Result<()> {
     let r = report(&args)?;
+    let mut o = super::common::stdout();
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&r)?);
+        writeln!(o, "{}", serde_json::to_string_pretty(&r)?)?;
     } else if args.csv {
         let mut s = String::from("frequency_hz,magnitude,phase_rad\n");
         for k in 0..r.frequency_hz.len() {
             s.push_str(&format!("{},{:e},{}\n", r.frequency_hz[k], r.magnitude[k], r.phase_rad[k]));
         }
-        print!("{s}");
+        write!(o, "{s}")?;
     } else {
-        println!("receptance {} -> {} at {} rpm, {} points", r.input, r.output, r.speed_rpm, r.frequency_hz.len());
-        println!("largest peaks:");
+        writeln!(o, "receptance {} -> {} at {} rpm, {} points", r.input, r.output, r.speed_rpm, r.frequency_hz.len())?;
+        writeln!(o, "largest peaks:")?;
         for (f, m) in &r.peaks {
-            println!("  {f:9.1} Hz  {m:.4e}");
+            writeln!(o, "  {f:9.1} Hz  {m:.4e}")?;
         }
     }
+    o.flush()?;
     Ok(())
 }

@@ -1,5 +1,6 @@
 //! `spindle modal MODEL [--speed RPM] [--modes N] [--json]`.
 
+use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::Result;
@@ -105,28 +106,33 @@ pub fn report(args: &Args) -> Result<ModalReport> {
 /// Runs `spindle modal`.
 pub fn run(args: Args) -> Result<()> {
     let r = report(&args)?;
+    let mut o = super::common::stdout();
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&r)?);
+        writeln!(o, "{}", serde_json::to_string_pretty(&r)?)?;
+        o.flush()?;
         return Ok(());
     }
-    println!("{} at {} rpm ({} DOFs)", r.model, r.speed_rpm, r.n_dof);
+    writeln!(o, "{} at {} rpm ({} DOFs)", r.model, r.speed_rpm, r.n_dof)?;
     for b in &r.bearings {
-        println!(
+        writeln!(
+            o,
             "  bearing {} ({}): Fx = {:.1} N, k_radial = {:.3e} N/m, k_axial = {:.3e} N/m",
             b.name, b.r#type, b.force[0], b.k_radial_n_per_m, b.k_axial_n_per_m
-        );
+        )?;
     }
-    println!("{:>4} {:>12} {:>10} {:>9} {:>14}", "mode", "f (Hz)", "zeta", "whirl", "f0 (Hz, undamped)");
+    writeln!(o, "{:>4} {:>12} {:>10} {:>9} {:>14}", "mode", "f (Hz)", "zeta", "whirl", "f0 (Hz, undamped)")?;
     for i in 0..r.frequencies_hz.len() {
         let f0 = r.undamped_frequencies_hz.get(i).copied().unwrap_or(f64::NAN);
-        println!(
+        writeln!(
+            o,
             "{:>4} {:>12.2} {:>10.4} {:>9} {:>14.2}",
             i + 1,
             r.frequencies_hz[i],
             r.damping_ratios[i],
             r.whirl[i],
             f0
-        );
+        )?;
     }
+    o.flush()?;
     Ok(())
 }
