@@ -249,6 +249,13 @@ fn subspace_modes(m: &Sp, k: &Sp, n_modes: usize, start: Option<&Mat<f64>>) -> O
         }),
     };
     let floor = 1e-6 * t;
+    // round-off floor of a residual: |K q| is computed to ~eps ||K||_1 ||q|| per entry.
+    // On fine meshes (||K|| ~ 1e17 at 0.1 mm elements) that floor is far above
+    // 1e-9 lambda |M q| for the lowest modes, which then never pass the relative test;
+    // they are converged when their residual is at round-off level and the eigenvalues
+    // no longer move.
+    let k_norm = norm1(k);
+    let mut last_lam: Option<Vec<f64>> = None;
     for _ in 0..300 {
         let mut X = Md(Q.as_ref());
         llt.solve_in_place(X.as_mut());
@@ -278,16 +285,26 @@ fn subspace_modes(m: &Sp, k: &Sp, n_modes: usize, start: Option<&Mat<f64>>) -> O
         // residuals of the wanted pairs, from K X V and M X V
         let KQ = &KX * V.subcols(0, nm);
         let MQ = &MX * V.subcols(0, nm);
+        let stalled = last_lam
+            .as_ref()
+            .is_some_and(|l: &Vec<f64>| (0..nm).all(|j| (lam[j] - l[j]).abs() <= 1e-10 * lam[j].abs().max(floor)));
         let converged = (0..nm).all(|j| {
             let mut r = 0.0;
             let mut mq = 0.0;
+            let mut q2 = 0.0;
             for i in 0..n {
                 let d = KQ[(i, j)] - lam[j] * MQ[(i, j)];
                 r += d * d;
                 mq += MQ[(i, j)] * MQ[(i, j)];
             }
-            r.sqrt() <= 1e-9 * lam[j].abs().max(floor) * mq.sqrt()
+            for i in 0..n {
+                q2 += Q[(i, j)] * Q[(i, j)];
+            }
+            let r = r.sqrt();
+            r <= 1e-9 * lam[j].abs().max(floor) * mq.sqrt()
+                || (stalled && r <= 100.0 * f64::EPSILON * k_norm * q2.sqrt())
         });
+        last_lam = Some(lam[..nm].to_vec());
         if converged {
             let eigenvalues: Vec<f64> = lam[..nm].to_vec();
             let frequencies_hz = eigenvalues.iter().map(|&l| l.max(0.0).sqrt() / (2.0 * PI)).collect();
@@ -315,14 +332,8 @@ pub fn natural_modes(m: &Sp, k: &Sp, n_modes: usize) -> Result<RealModes, FeErro
     // A non-symmetric K (e.g. a bearing tangent with non-conservative gyroscopic
     // tractions) has its undamped modes defined here as those of its symmetric part;
     // the skew part belongs to the complex modes, which keep the full K.
-    let k_sym;
-    let k = if is_symmetric(k) {
-        k
-    } else {
-        let kt = k.as_ref().transpose().to_col_major().map_err(|_| FeError::Empty)?;
-        k_sym = (k + &kt) * faer::Scale(0.5);
-        &k_sym
-    };
+    let k = symmetric_part(k)?;
+    let k = k.as_ref();
     if n >= SUBSPACE_MIN_DOF
         && 4 * n_modes <= n
         && let Some((modes, _)) = subspace_modes(m, k, n_modes, None)
@@ -330,6 +341,15 @@ pub fn natural_modes(m: &Sp, k: &Sp, n_modes: usize) -> Result<RealModes, FeErro
         return Ok(modes);
     }
     dense_modes(m, k, n_modes)
+}
+
+/// `(K + K^T) / 2`, borrowed when `K` is symmetric already.
+fn symmetric_part(k: &Sp) -> Result<std::borrow::Cow<'_, Sp>, FeError> {
+    if is_symmetric(k) {
+        return Ok(std::borrow::Cow::Borrowed(k));
+    }
+    let kt = k.as_ref().transpose().to_col_major().map_err(|_| FeError::Empty)?;
+    Ok(std::borrow::Cow::Owned((k + &kt) * faer::Scale(0.5)))
 }
 
 /// Whether `a` equals its transpose exactly (entry by entry, same pattern).
@@ -736,8 +756,9 @@ fn complex_modes_extra(
             if nb == 0 {
                 return Err(FeError::invalid("basis.n_basis", 0.0, "must be >= 1"));
             }
+            // the basis is that of the symmetric part of K, as in `natural_modes`
             let sub = if n >= SUBSPACE_MIN_DOF && 4 * nb <= n {
-                subspace_modes(&sys.m, &sys.k, nb, warm.as_ref())
+                subspace_modes(&sys.m, symmetric_part(&sys.k)?.as_ref(), nb, warm.as_ref())
             } else {
                 None
             };

@@ -44,7 +44,18 @@ pub struct BearingEntry {
     /// Where the data come from.
     #[serde(default)]
     pub source: String,
+    /// Limiting speed (rpm) from the maker's catalogue; default
+    /// [`DEFAULT_SPEED_FACTOR_MM_RPM`] / pitch diameter.
+    #[serde(default)]
+    pub limiting_speed_rpm: Option<f64>,
 }
+
+/// Speed factor `n d_m` (rpm x mm) above which no angular-contact ball bearing runs:
+/// 3.0e6 mm/min, the top of the catalogues for hybrid (ceramic-ball) spindle bearings
+/// with oil-air lubrication (steel-ball, grease-lubricated ones stop near 1.0e6). The
+/// default limiting speed of an entry without `limiting_speed_rpm`: 46 000 rpm for the
+/// B7010C (d_m = 65 mm), 61 000 rpm for the B7007C.
+pub const DEFAULT_SPEED_FACTOR_MM_RPM: f64 = 3.0e6;
 
 impl BearingEntry {
     /// The Jones-model description of this entry; an entry lacking groove conformities
@@ -75,6 +86,12 @@ impl BearingEntry {
             ball: elastic(self.ball, "ball")?,
             race: elastic(self.race, "race")?,
         })
+    }
+
+    /// The limiting speed (rpm): the catalogue's, or [`DEFAULT_SPEED_FACTOR_MM_RPM`]
+    /// divided by the pitch diameter in mm.
+    pub fn limiting_speed_rpm(&self) -> f64 {
+        self.limiting_speed_rpm.unwrap_or(DEFAULT_SPEED_FACTOR_MM_RPM / (self.pitch_diameter * 1e3))
     }
 
     /// The kinematic geometry at the nominal contact angle.
@@ -111,6 +128,11 @@ impl Catalogue {
         let f: File = toml::from_str(text).map_err(|e| anyhow::anyhow!("{origin}: {e}"))?;
         for b in &f.bearing {
             b.kinematics().validate().map_err(|e| anyhow::anyhow!("{origin}: bearing `{}`: {e}", b.name))?;
+            if let Some(n) = b.limiting_speed_rpm
+                && !(n.is_finite() && n > 0.0)
+            {
+                anyhow::bail!("{origin}: bearing `{}`: limiting_speed_rpm = {n} must be finite and > 0", b.name);
+            }
         }
         Ok(Catalogue { entries: f.bearing })
     }

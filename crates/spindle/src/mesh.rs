@@ -7,7 +7,7 @@
 //! elements over the whole segment, shared between its intervals by length). Every
 //! element lies inside one segment, so it has one section.
 
-use crate::model::{DEFAULT_MAX_ELEMENT_LENGTH, ModelSpec, POSITION_TOL};
+use crate::model::{BeamSpec, DEFAULT_MAX_ELEMENT_LENGTH, ModelSpec, POSITION_TOL};
 
 /// The mesh of one beam.
 #[derive(Debug, Clone, PartialEq)]
@@ -41,6 +41,21 @@ fn dedup_sorted(mut v: Vec<f64>) -> Vec<f64> {
         }
     }
     out
+}
+
+/// Number of nodes of a beam's mesh without attachment points (f64, overflow-free):
+/// one per segment end plus the elements each segment gets. Attachment points add at
+/// most one node each.
+pub fn beam_node_estimate(spec: &BeamSpec) -> f64 {
+    let h = spec.max_element_length.unwrap_or(DEFAULT_MAX_ELEMENT_LENGTH);
+    1.0 + spec
+        .segments
+        .iter()
+        .map(|s| match s.elements {
+            Some(n) => n as f64,
+            None => ((s.x1 - s.x0) / h).ceil().max(1.0),
+        })
+        .sum::<f64>()
 }
 
 /// Meshes beam `beam` of `model`, with nodes at `points` (m) in addition to the

@@ -106,6 +106,23 @@ pub struct BeamSpec {
 /// Default maximum element length (m).
 pub const DEFAULT_MAX_ELEMENT_LENGTH: f64 = 0.01;
 
+/// Largest mesh (nodes over all beams) a model may have: 20 000 nodes, 100 000 DOFs.
+/// A 0.1 mm mesh of the reference spindle has about 7 800 nodes; the sparse analyses
+/// (static solve, subspace modes, reduced complex modes, FRF, time integration) need
+/// some hundreds of MB at the limit. Checked before meshing, so that a 1000 m segment
+/// or `elements = 1000000000` is refused at once.
+pub const MAX_NODES: usize = 20_000;
+
+/// Physical ranges of material properties accepted by the loader: Young's modulus
+/// (Pa) from soft elastomers to diamond, density (kg/m^3) from foams to osmium.
+pub const YOUNGS_MODULUS_RANGE: (f64, f64) = (1e5, 1.2e12);
+/// See [`YOUNGS_MODULUS_RANGE`].
+pub const DENSITY_RANGE: (f64, f64) = (1.0, 2.3e4);
+/// Poisson's ratio range accepted: the thermodynamic range is (-1, 0.5); auxetic
+/// materials reach about -0.8, and beyond -0.9 the shear modulus `E / (2 (1 + nu))`
+/// exceeds 10 E, which makes the Timoshenko shear terms numerically meaningless.
+pub const POISSON_RATIO_RANGE: (f64, f64) = (-0.9, 0.5);
+
 /// A rigid disk at a point: either its inertia data or a tube (od, id, thickness) of a
 /// material.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -480,6 +497,22 @@ impl ModelSpec {
             if !(nu.is_finite() && nu > -1.0 && nu < 0.5) {
                 return Err(format!("materials.{name}.poisson_ratio = {nu} must lie in (-1, 0.5)"));
             }
+            for (field, v, (lo, hi), unit) in [
+                ("youngs_modulus", m.youngs_modulus, YOUNGS_MODULUS_RANGE, "Pa"),
+                ("density", m.density, DENSITY_RANGE, "kg/m^3"),
+            ] {
+                if !(lo..=hi).contains(&v) {
+                    return Err(format!(
+                        "materials.{name}.{field} = {v:e} {unit} is outside the physical range [{lo:e}, {hi:e}] {unit}"
+                    ));
+                }
+            }
+            if nu < POISSON_RATIO_RANGE.0 {
+                return Err(format!(
+                    "materials.{name}.poisson_ratio = {nu} is below {}: no structural material is that auxetic (steel 0.3)",
+                    POISSON_RATIO_RANGE.0
+                ));
+            }
         }
         if self.beams.is_empty() {
             return Err("beams: a model needs at least one beam".into());
@@ -532,6 +565,20 @@ impl ModelSpec {
                         ));
                     }
                 }
+            }
+        }
+        // mesh size, before anything is allocated (attachment points add a node each)
+        let points = self.disks.len() + 2 * self.sleeves.len() + 2 * self.springs.len() + 2 * self.bearings.len();
+        let mut total = points as f64;
+        for (i, b) in self.beams.iter().enumerate() {
+            let n = crate::mesh::beam_node_estimate(b);
+            total += n;
+            if total > MAX_NODES as f64 {
+                let h = b.max_element_length.unwrap_or(DEFAULT_MAX_ELEMENT_LENGTH);
+                return Err(format!(
+                    "beams[{i}] (`{}`): the mesh would have {n:.3e} nodes (max_element_length = {h} m, segment `elements`), above the limit of {MAX_NODES} nodes for the model",
+                    b.name
+                ));
             }
         }
         for (i, d) in self.disks.iter().enumerate() {

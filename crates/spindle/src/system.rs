@@ -59,6 +59,8 @@ pub struct BearingSlot {
     pub law: BearingLaw,
     /// Coupling id in the FE model (its stiffness is the bearing's tangent).
     pub coupling: usize,
+    /// Limiting speed of the bearing type (rpm, from the catalogue).
+    pub limiting_speed_rpm: f64,
 }
 
 /// The sleeve of a constant-force preload.
@@ -328,6 +330,7 @@ impl SpindleSystem {
                 offset: offsets[i],
                 law,
                 coupling,
+                limiting_speed_rpm: entry.limiting_speed_rpm(),
             });
             states.push(state);
         }
@@ -355,6 +358,27 @@ impl SpindleSystem {
     /// Number of free DOFs.
     pub fn n_dof(&self) -> usize {
         self.fe.n_dof()
+    }
+
+    /// Checks a speed (rpm) against every bearing's limiting speed (catalogue):
+    /// beyond it the Jones model's centrifugal loads unload the inner contacts and the
+    /// results have no meaning (or the stiffness becomes singular). `field` names the
+    /// input in the error.
+    pub fn check_speed(&self, rpm: f64, field: &str) -> Result<()> {
+        if let Some(b) = self
+            .bearings
+            .iter()
+            .filter(|b| rpm.abs() > b.limiting_speed_rpm)
+            .min_by(|a, b| a.limiting_speed_rpm.total_cmp(&b.limiting_speed_rpm))
+        {
+            bail!(
+                "{field} = {rpm} rpm is above the limiting speed of bearing `{}` ({}: {:.0} rpm, catalogue `limiting_speed_rpm`)",
+                b.name,
+                b.type_name,
+                b.limiting_speed_rpm
+            );
+        }
+        Ok(())
     }
 
     /// Spin speed (rad/s, signed by the model's spin direction) for a speed in rpm.

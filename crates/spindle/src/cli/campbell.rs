@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::{Result, anyhow};
 use serde::Serialize;
 
-use super::common::{check_rpm, load_model};
+use super::common::{MAX_CAMPBELL_SPEEDS, check_rpm, load_model};
 use crate::system::SpindleSystem;
 
 /// Arguments of `spindle campbell`.
@@ -52,9 +52,19 @@ pub fn parse_speeds(s: &str) -> Result<Vec<f64>> {
     }
     let a = check_rpm(parts[0].trim().parse().map_err(|_| bad())?, "--speeds FROM")?;
     let b = check_rpm(parts[1].trim().parse().map_err(|_| bad())?, "--speeds TO")?;
-    let n: usize = parts[2].trim().parse().map_err(|_| bad())?;
+    let count = parts[2].trim();
+    let n: usize = match count.parse() {
+        Ok(n) => n,
+        Err(_) if count.starts_with('-') => return Err(anyhow!("--speeds {s}: COUNT cannot be negative")),
+        // all digits but too long for an integer: far above the limit anyway
+        Err(_) if !count.is_empty() && count.bytes().all(|c| c.is_ascii_digit()) => usize::MAX,
+        Err(_) => return Err(bad()),
+    };
     if n < 2 || b <= a {
         return Err(anyhow!("--speeds {s}: need TO > FROM and COUNT >= 2"));
+    }
+    if n > MAX_CAMPBELL_SPEEDS {
+        return Err(anyhow!("--speeds {s}: COUNT = {count} is above the limit of {MAX_CAMPBELL_SPEEDS} speeds"));
     }
     Ok((0..n).map(|i| a + (b - a) * i as f64 / (n - 1) as f64).collect())
 }
@@ -67,6 +77,7 @@ pub fn report(args: &Args) -> Result<CampbellReport> {
         anyhow::bail!("--modes 0: ask for at least one mode");
     }
     let mut sys = SpindleSystem::build(&spec, &cat, &[])?;
+    sys.check_speed(*speeds.last().unwrap_or(&0.0), "--speeds TO")?;
     let mut r = CampbellReport {
         model: args.model.display().to_string(),
         speeds_rpm: speeds.clone(),

@@ -41,14 +41,37 @@ pub fn parse_probe(spec: &ModelSpec, s: &str, flag: &str) -> Result<(Point, Dof)
     Ok((point, dof))
 }
 
-/// Checks a speed (rpm) given on the command line.
+/// Checks a speed (rpm) given on the command line: finite and not negative (the sense
+/// of rotation is the model's `spin_direction`, not the sign of the speed).
 pub fn check_rpm(rpm: f64, flag: &str) -> Result<f64> {
     if rpm.is_finite() && rpm >= 0.0 {
         Ok(rpm)
+    } else if rpm < 0.0 {
+        Err(anyhow!(
+            "{flag} {rpm}: a speed is a magnitude in rpm and cannot be negative; the sense of rotation is the model's `spin_direction`"
+        ))
     } else {
         Err(anyhow!("{flag} {rpm}: the speed must be finite and >= 0 (rpm)"))
     }
 }
+
+/// The speed of a model analysis: `--speed` if given, else the model's `speed_rpm`,
+/// checked; with the name of where it came from for later errors.
+pub fn speed_of(flag: Option<f64>, spec: &ModelSpec) -> Result<(f64, &'static str)> {
+    match flag {
+        Some(s) => Ok((check_rpm(s, "--speed")?, "--speed")),
+        None => Ok((check_rpm(spec.speed_rpm, "speed_rpm (model file)")?, "speed_rpm (model file)")),
+    }
+}
+
+/// Most frequency points of `spindle frf --points`: 1 000 000 (24 MB of results, some
+/// 50 MB of CSV); a receptance needs far fewer (the default is 1500).
+pub const MAX_FRF_POINTS: usize = 1_000_000;
+
+/// Most speeds of `spindle campbell --speeds FROM:TO:COUNT`: 10 000 (each is a static
+/// solve and an eigen-solution, 0.1 to 1 s for the reference spindle; a diagram needs
+/// tens).
+pub const MAX_CAMPBELL_SPEEDS: usize = 10_000;
 
 /// Standard output for a subcommand's results, buffered. Writes return `io::Error`s
 /// instead of panicking as `print!` does; the binary ends quietly (exit code 0) when the

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::{Result, bail};
 use serde::Serialize;
 
-use super::common::{check_rpm, load_model, parse_probe};
+use super::common::{MAX_FRF_POINTS, load_model, parse_probe, speed_of};
 use crate::system::SpindleSystem;
 
 /// Arguments of `spindle frf`.
@@ -78,16 +78,20 @@ pub fn peaks(f: &[f64], mag: &[f64], n: usize) -> Vec<(f64, f64)> {
 /// Computes the FRF.
 pub fn report(args: &Args) -> Result<FrfReport> {
     let (spec, cat) = load_model(&args.model, args.catalogue.as_deref())?;
-    let rpm = check_rpm(args.speed.unwrap_or(spec.speed_rpm), "--speed")?;
+    let (rpm, field) = speed_of(args.speed, &spec)?;
     if !(args.fmax.is_finite() && args.fmin.is_finite() && args.fmin >= 0.0 && args.fmax > args.fmin) {
         bail!("--fmin {} --fmax {}: need finite 0 <= fmin < fmax (Hz)", args.fmin, args.fmax);
     }
     if args.points < 2 {
         bail!("--points {}: need at least 2", args.points);
     }
+    if args.points > MAX_FRF_POINTS {
+        bail!("--points {}: at most {MAX_FRF_POINTS} frequency points", args.points);
+    }
     let (pi, di) = parse_probe(&spec, &args.input, "--in")?;
     let (po, do_) = parse_probe(&spec, &args.output, "--out")?;
     let mut sys = SpindleSystem::build(&spec, &cat, &[pi.clone(), po.clone()])?;
+    sys.check_speed(rpm, field)?;
     let (i, o) = (sys.dof(&pi, di)?, sys.dof(&po, do_)?);
     let omega = sys.omega_from_rpm(rpm);
     let f: Vec<f64> =

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use serde::Serialize;
 
-use super::common::{check_rpm, load_model};
+use super::common::{load_model, speed_of};
 use crate::system::SpindleSystem;
 
 /// Arguments of `spindle modal`.
@@ -67,11 +67,12 @@ pub struct BearingReport {
 /// Computes the modal report.
 pub fn report(args: &Args) -> Result<ModalReport> {
     let (spec, cat) = load_model(&args.model, args.catalogue.as_deref())?;
-    let rpm = check_rpm(args.speed.unwrap_or(spec.speed_rpm), "--speed")?;
+    let (rpm, field) = speed_of(args.speed, &spec)?;
     if args.modes == 0 {
         anyhow::bail!("--modes 0: ask for at least one mode");
     }
     let mut sys = SpindleSystem::build(&spec, &cat, &[])?;
+    sys.check_speed(rpm, field)?;
     let omega = sys.omega_from_rpm(rpm);
     let st = sys.linearise(omega)?;
     let bearings = match &st {
