@@ -92,8 +92,16 @@ fn main() {
         }
         default_hook(info)
     }));
-    // negative numbers are values, not flags (`--speed -100` is then refused for its sign)
-    let matches = Cli::command().mut_subcommands(|c| c.allow_negative_numbers(true)).get_matches();
+    // negative numbers are values, not flags (`--speed -100` is then refused for its
+    // sign where it is invalid); clap's own test misses exponents (`--dt -1e-5`), so every
+    // option that takes a value accepts one starting with '-'
+    let matches = Cli::command()
+        .mut_subcommands(|c| {
+            c.allow_negative_numbers(true).mut_args(|a| {
+                if !a.is_positional() && a.get_action().takes_values() { a.allow_hyphen_values(true) } else { a }
+            })
+        })
+        .get_matches();
     let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
     let result = match cli.command {
         Command::Modal(a) => cli::modal::run(a),

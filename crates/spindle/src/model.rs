@@ -113,6 +113,11 @@ pub const DEFAULT_MAX_ELEMENT_LENGTH: f64 = 0.01;
 /// or `elements = 1000000000` is refused at once.
 pub const MAX_NODES: usize = 20_000;
 
+/// Largest rigid preload offset accepted (m): 0.1 mm. Spindle bearings are preloaded by
+/// 2-30 um; at 0.1 mm a B7010C carries 30 kN axially, three times its static load
+/// rating, and larger offsets have no static equilibrium the Jones model can reach.
+pub const MAX_PRELOAD_OFFSET: f64 = 1e-4;
+
 /// Physical ranges of material properties accepted by the loader: Young's modulus
 /// (Pa) from soft elastomers to diamond, density (kg/m^3) from foams to osmium.
 pub const YOUNGS_MODULUS_RANGE: (f64, f64) = (1e5, 1.2e12);
@@ -576,7 +581,7 @@ impl ModelSpec {
             if total > MAX_NODES as f64 {
                 let h = b.max_element_length.unwrap_or(DEFAULT_MAX_ELEMENT_LENGTH);
                 return Err(format!(
-                    "beams[{i}] (`{}`): the mesh would have {n:.3e} nodes (max_element_length = {h} m, segment `elements`), above the limit of {MAX_NODES} nodes for the model",
+                    "beams[{i}] (`{}`): the mesh would have {n:.3e} nodes (max_element_length = {h:e} m, segment `elements`), above the limit of {MAX_NODES} nodes for the model",
                     b.name
                 ));
             }
@@ -719,7 +724,14 @@ impl ModelSpec {
                 ));
             }
             match set.preload {
-                PreloadSpec::Rigid { offset } => nonneg(&format!("{f}.preload.offset"), offset)?,
+                PreloadSpec::Rigid { offset } => {
+                    nonneg(&format!("{f}.preload.offset"), offset)?;
+                    if offset > MAX_PRELOAD_OFFSET {
+                        return Err(format!(
+                            "{f}.preload.offset = {offset} m is above {MAX_PRELOAD_OFFSET} m: rigid preloads are micrometres (2-30 um); 0.1 mm already loads a B7010C with 30 kN, three times its static rating"
+                        ));
+                    }
+                }
                 PreloadSpec::Spring { force, spring_stiffness, sleeve_mass, sleeve_radial_stiffness } => {
                     nonneg(&format!("{f}.preload.force"), force)?;
                     pos(&format!("{f}.preload.spring_stiffness"), spring_stiffness)?;

@@ -32,6 +32,21 @@ use crate::catalogue::Catalogue;
 use crate::model::{ModelSpec, Point};
 use crate::system::{BearingLaw, SpindleSystem};
 
+/// Smallest time step accepted (s): 1 ns. Below it `K dt^2 / M` of the lowest flexible
+/// modes of a spindle (100 Hz and up) falls to ~1e-13, a thousand round-offs: the
+/// integration matrix `M / (beta dt^2) + ... + K` loses the stiffness and is numerically
+/// singular.
+pub const MIN_DT: f64 = 1e-9;
+/// Most time steps of one run: 1e8 (about 8 hours at 0.3 ms per step).
+pub const MAX_STEPS: f64 = 1e8;
+/// Most values in the output table (rows x columns): 1e8, 800 MB in memory (plus the
+/// files, written as streams).
+pub const MAX_OUTPUT_VALUES: f64 = 1e8;
+/// Steps per period of the highest mode of interest below which a warning is given.
+pub const MIN_STEPS_PER_PERIOD: f64 = 10.0;
+/// Steps per defect passage below which a warning is given.
+pub const MIN_STEPS_PER_DEFECT: f64 = 5.0;
+
 /// An unbalance: a force of constant magnitude turning with the shaft,
 /// `F_y = F cos(s w t + phase)`, `F_z = F sin(s w t + phase)` with `s` the spin direction.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -155,6 +170,9 @@ impl CaseSpec {
         }
         pos("duration", self.duration)?;
         pos("dt", self.dt)?;
+        if self.dt < MIN_DT {
+            return Err(format!("dt = {:e} s is below {MIN_DT:e} s, too small to be numerically meaningful", self.dt));
+        }
         if self.dt > self.duration {
             return Err(format!("dt = {} is longer than duration = {}", self.dt, self.duration));
         }
@@ -351,6 +369,9 @@ pub struct Summary {
     pub bearing_frequencies_hz: Vec<(String, bearing_kinematics::FaultFrequencies)>,
     /// Static bearing loads (N, N m).
     pub static_bearing_forces: Vec<(String, [f64; 5])>,
+    /// Warnings about the inputs (time step against the modes of interest and the
+    /// defect passages, output sampling rate); also printed on stderr.
+    pub warnings: Vec<String>,
 }
 
 /// A computed time response.
@@ -413,6 +434,8 @@ pub struct Simulation {
     max_res: f64,
     run_time: f64,
     summary: Summary,
+    /// The case's defects, named for errors of the ball equilibria.
+    defects_hint: String,
 }
 
 /// Runs a case to the end: [`Simulation::new`] then [`Simulation::run`].
@@ -432,8 +455,31 @@ impl Simulation {
         }
         let duration = opts.duration.unwrap_or(case.duration);
         let dt = opts.dt.unwrap_or(case.dt);
+        // which input each value came from, for the errors
+        let (dur_f, dt_f) = (
+            if opts.duration.is_some() { "--duration" } else { "duration" },
+            if opts.dt.is_some() { "--dt" } else { "dt" },
+        );
         if !(duration.is_finite() && duration > 0.0 && dt.is_finite() && dt > 0.0 && dt <= duration) {
-            bail!("duration = {duration} s and dt = {dt} s must be finite, > 0, with dt <= duration");
+            bail!("{dur_f} = {duration} s and {dt_f} = {dt} s must be finite, > 0, with dt <= duration");
+        }
+        if dt < MIN_DT {
+            bail!("{dt_f} = {dt:e} s is below {MIN_DT:e} s, too small to be numerically meaningful");
+        }
+        // sizes, in f64 before any cast or allocation
+        let steps_f = (duration / dt).round();
+        if steps_f > MAX_STEPS {
+            bail!("{dur_f} = {duration} s / {dt_f} = {dt} s is {steps_f:.3e} steps, above the limit of {MAX_STEPS:e}");
+        }
+        let nsteps = steps_f as usize;
+        if case.decimation == 0 {
+            bail!("decimation = 0 must be >= 1");
+        }
+        if case.decimation > nsteps {
+            bail!(
+                "decimation = {} is larger than the {nsteps} steps of the run: no output row would be written",
+                case.decimation
+            );
         }
         // points
         let mut extra: Vec<Point> = Vec::new();
@@ -455,6 +501,7 @@ impl Simulation {
             unb.push((p, 0.0, u.phase_deg.to_radians()));
         }
         let mut sys = SpindleSystem::build(&spec, catalogue, &extra)?;
+        sys.check_speed(case.speed_rpm, "speed_rpm")?;
         let omega = sys.omega_from_rpm(case.speed_rpm);
         for (k, u) in case.unbalance.iter().enumerate() {
             unb[k].1 = match u.force {
@@ -471,12 +518,34 @@ impl Simulation {
             if !matches!(sys.bearings[b].law, BearingLaw::Jones(_)) {
                 bail!("defects[{i}].bearing = \"{}\" is a linear stand-in: defects need a Jones bearing", d.bearing);
             }
-            defects[b].push(Defect {
+            let defect = Defect {
                 race: if d.race == "outer" { Race::Outer } else { Race::Inner },
                 position: d.position_deg.to_radians(),
                 length: d.length,
                 depth: d.depth.unwrap_or(DEFAULT_DEFECT_DEPTH),
-            });
+            };
+            if let BearingLaw::Jones(brg) = &sys.bearings[b].law {
+                let g = brg.kinematics();
+                // a defect as long as the distance between balls (on the pitch circle)
+                // would hold two at once
+                let spacing = std::f64::consts::PI * g.pitch_diameter / g.n_balls as f64;
+                if defect.length >= spacing {
+                    bail!(
+                        "defects[{i}].length = {} m is not shorter than the ball spacing of `{}` ({spacing:.4e} m)",
+                        d.length,
+                        d.bearing
+                    );
+                }
+                let radius = 0.5 * g.ball_diameter;
+                if defect.depth > radius {
+                    bail!(
+                        "defects[{i}].depth = {} m is deeper than the ball radius of `{}` ({radius:e} m)",
+                        defect.depth,
+                        d.bearing
+                    );
+                }
+            }
+            defects[b].push(defect);
         }
         let hist: Vec<usize> = case
             .stiffness_history
@@ -494,6 +563,56 @@ impl Simulation {
         let st = sys.solve_static(omega)?;
         let mats = sys.fe.assemble()?;
         let lin_t = mats.at_speed(omega, spec.centrifugal_softening); // with bearing tangents
+        let mut warnings = Vec::new();
+        {
+            // modes of interest: the lowest four distinct flexible modes of the linearised
+            // spindle (the lateral pairs that dominate the response)
+            let l0 = mats.at_speed(0.0, false);
+            let rm = fe_core::analysis::natural_modes(&l0.m, &l0.k, 12.min(sys.n_dof()))?;
+            let mut modes: Vec<f64> = Vec::new();
+            for f in rm.frequencies_hz.iter().copied().filter(|f| *f > 1.0) {
+                if modes.last().is_none_or(|l| (f - l).abs() > 1e-3 * l) && modes.len() < 4 {
+                    modes.push(f);
+                }
+            }
+            if let Some(&f) = modes.last() {
+                let per_period = 1.0 / (f * dt);
+                if per_period < MIN_STEPS_PER_PERIOD {
+                    warnings.push(format!(
+                        "{dt_f} = {dt:e} s gives {per_period:.1} steps per period of the {f:.0} Hz mode: at least {MIN_STEPS_PER_PERIOD} are needed to resolve it (dt <= {:.1e} s)",
+                        1.0 / (MIN_STEPS_PER_PERIOD * f)
+                    ));
+                }
+                let fs_out = 1.0 / (dt * case.decimation as f64);
+                if fs_out < 2.0 * f {
+                    warnings.push(format!(
+                        "output sampling rate {fs_out:.0} Hz (dt x decimation) is below twice the {f:.0} Hz mode: the signals alias"
+                    ));
+                }
+            }
+            for (i, d) in case.defects.iter().enumerate() {
+                let Some(b) = sys.bearings.iter().position(|s| s.name == d.bearing) else { continue };
+                if let BearingLaw::Jones(brg) = &sys.bearings[b].law {
+                    let race = if d.race == "outer" { Race::Outer } else { Race::Inner };
+                    let wc = brg.kinematics().cage_speed(omega.abs(), 0.0);
+                    // surface speed of the contact over the race
+                    let v = match race {
+                        Race::Outer => wc.abs(),
+                        Race::Inner => (omega.abs() - wc).abs(),
+                    } * brg.race_radius(race);
+                    if v > 0.0 {
+                        let passage = d.length / v;
+                        if passage < MIN_STEPS_PER_DEFECT * dt {
+                            warnings.push(format!(
+                                "defects[{i}]: a ball crosses the {} m defect in {passage:.2e} s, {:.1} steps of {dt_f} = {dt:e} s: at least {MIN_STEPS_PER_DEFECT} are needed to resolve the impact",
+                                d.length,
+                                passage / dt
+                            ));
+                        }
+                    }
+                }
+            }
+        }
         // Rayleigh damping
         let (alpha, beta, fit) = match sys.damping_model() {
             fe_core::analysis::Damping::Rayleigh { alpha, beta } => (alpha, beta, None),
@@ -613,9 +732,16 @@ impl Simulation {
                 }
             }
         }
-        let nsteps = (duration / dt).round() as usize;
         let dec = case.decimation;
         let m_dim = 5 * sys.bearings.len();
+        let rows = nsteps / dec;
+        let values = rows as f64 * columns.len() as f64;
+        if values > MAX_OUTPUT_VALUES {
+            bail!(
+                "the output table would have {rows} rows x {} columns = {values:.3e} values, above the limit of {MAX_OUTPUT_VALUES:e}: raise decimation or shorten the duration",
+                columns.len()
+            );
+        }
 
         let mut nl = BearingForces::new(sys, omega, cage_phase, defects);
         let mut f0 = vec![0.0; n];
@@ -639,6 +765,13 @@ impl Simulation {
             done: 0,
             data: Vec::with_capacity((nsteps / dec + 1) * columns.len()),
             columns: columns.clone(),
+            defects_hint: case
+                .defects
+                .iter()
+                .enumerate()
+                .map(|(i, d)| format!("defects[{i}] ({} m on {})", d.length, d.bearing))
+                .collect::<Vec<_>>()
+                .join(", "),
             iters: 0,
             max_it: 0,
             max_res: 0.0,
@@ -664,6 +797,7 @@ impl Simulation {
                 columns,
                 bearing_frequencies_hz: freqs,
                 static_bearing_forces: static_forces,
+                warnings,
             },
         })
     }
@@ -671,6 +805,11 @@ impl Simulation {
     /// `F(t)`: preload springs plus the rotating unbalances.
     fn fill_force(&self, t: f64, out: &mut [f64]) {
         fill_force(&self.f_pre, &self.unb_dofs, self.s_dir, self.w_abs, t, out);
+    }
+
+    /// Warnings about the inputs (also in the summary).
+    pub fn warnings(&self) -> &[String] {
+        &self.summary.warnings
     }
 
     /// Steps still to run.
@@ -691,7 +830,14 @@ impl Simulation {
         self.fill_force(t1, &mut fbuf);
         let info = self.integ.step(&mut self.state, &fbuf, &mut self.nl);
         self.fbuf = fbuf;
-        let info = info?;
+        let info = info.map_err(|e| {
+            let e = anyhow::Error::from(e);
+            if self.defects_hint.is_empty() {
+                e
+            } else {
+                e.context(format!("time step failed with {}: shorten or flatten them, or lower dt", self.defects_hint))
+            }
+        })?;
         self.done += 1;
         self.iters += info.iterations;
         self.max_it = self.max_it.max(info.iterations);
@@ -830,24 +976,232 @@ fn harmonic_solve(
     Ok((xr, xi))
 }
 
-/// Writes the response: `signals.csv`, `signals.npy` (float64, rows x columns, C order)
-/// and `summary.json` in `dir`, each atomically (temporary file, then rename).
+/// The files of an output set, in the order they are written.
+pub const OUTPUT_FILES: [&str; 3] = ["signals.csv", "signals.npy", "summary.json"];
+
+/// What a [`write_outputs_with`] hook asks for at an interruption point.
+#[doc(hidden)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WriteHook {
+    /// Go on.
+    Continue,
+    /// Fail here as a full disk would: the error path runs (temporary removed).
+    Fail,
+    /// Stop here as a killed process would: return at once, nothing cleaned up.
+    Kill,
+}
+
+/// Writes the response into `dir` as one set of files: `signals.csv`, `signals.npy`
+/// (float64, rows x columns, C order) and `summary.json`.
+///
+/// Protocol, with `NAME` the last component of `dir` and `PID` this process's id:
+/// 1. recovery: if `dir` is missing but a sibling `.NAME.old-*` exists (a run stopped
+///    between the two renames of step 4), it is renamed back to `dir`; then the
+///    siblings `.NAME.tmp-*` and `.NAME.old-*` of processes that no longer run are
+///    removed;
+/// 2. `dir`, if it exists, must hold nothing but a previous set (the files above):
+///    anything else is refused, since the directory is replaced as a whole;
+/// 3. the new set is written into the sibling directory `.NAME.tmp-PID`, each file
+///    flushed and synced;
+/// 4. `dir` (if it exists) is renamed to `.NAME.old-PID`, `.NAME.tmp-PID` is renamed
+///    to `dir`, and `.NAME.old-PID` is removed.
+///
+/// Guarantee: renames within one directory are atomic, so after an interruption at
+/// any point (signal, SIGKILL, full disk, error) `dir` holds either the complete
+/// previous set or the complete new set; the one exception is the instant between the
+/// two renames of step 4, when `dir` is absent and the complete previous set sits in
+/// `.NAME.old-PID`, which the next run puts back (step 1). On an error the temporary
+/// directory is removed and `dir` is left as it was.
 pub fn write_outputs(resp: &Response, dir: &Path) -> Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    let nc = resp.columns.len();
-    let mut csv = resp.columns.join(",");
-    csv.push('\n');
-    for r in 0..resp.rows() {
-        let row: Vec<String> = resp.data[r * nc..(r + 1) * nc].iter().map(|v| format!("{v:e}")).collect();
-        csv.push_str(&row.join(","));
-        csv.push('\n');
+    write_outputs_with(resp, dir, &mut || WriteHook::Continue)
+}
+
+/// [`write_outputs`] with `hook` called at every interruption point (each CSV row, the
+/// NPY header and data, each file's sync, each rename), for tests of the protocol.
+#[doc(hidden)]
+pub fn write_outputs_with(resp: &Response, dir: &Path, hook: &mut dyn FnMut() -> WriteHook) -> Result<Vec<PathBuf>> {
+    let name = dir
+        .file_name()
+        .and_then(|n| n.to_str())
+        .filter(|n| !n.is_empty())
+        .ok_or_else(|| {
+            anyhow!("--out {}: give the output directory by name (it is replaced as a whole)", dir.display())
+        })?
+        .to_string();
+    let parent = match dir.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    std::fs::create_dir_all(&parent).with_context(|| format!("creating {}", parent.display()))?;
+    recover_outputs(&parent, &name, dir)?;
+    if dir.exists() {
+        if !dir.is_dir() {
+            bail!("--out {}: exists and is not a directory", dir.display());
+        }
+        let foreign: Vec<String> = std::fs::read_dir(dir)
+            .with_context(|| format!("reading {}", dir.display()))?
+            .filter_map(|e| e.ok())
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .filter(|n| !OUTPUT_FILES.contains(&n.as_str()) && !n.ends_with(".partial"))
+            .collect();
+        if !foreign.is_empty() {
+            bail!(
+                "--out {}: holds other files ({}{}); simulate replaces the directory as a whole: give a new or a previous output directory",
+                dir.display(),
+                foreign.iter().take(3).cloned().collect::<Vec<_>>().join(", "),
+                if foreign.len() > 3 { ", ..." } else { "" }
+            );
+        }
     }
-    let mut paths = Vec::new();
-    paths.push(write_atomic(&dir.join("signals.csv"), csv.as_bytes())?);
-    paths.push(write_atomic(&dir.join("signals.npy"), &npy_bytes(&resp.data, resp.rows(), nc))?);
+    let pid = std::process::id();
+    let tmp = parent.join(format!(".{name}.tmp-{pid}"));
+    let old = parent.join(format!(".{name}.old-{pid}"));
+    let _ = std::fs::remove_dir_all(&tmp);
+    let killed = || anyhow!("interrupted (test hook)");
+    let result = (|| -> Result<bool> {
+        std::fs::create_dir(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+        if !write_set(resp, &tmp, hook)? {
+            return Ok(false);
+        }
+        let had_old = dir.exists();
+        if had_old {
+            match hook() {
+                WriteHook::Continue => {}
+                WriteHook::Fail => bail!("renaming {} (test hook)", dir.display()),
+                WriteHook::Kill => return Ok(false),
+            }
+            std::fs::rename(dir, &old).with_context(|| format!("renaming {} to {}", dir.display(), old.display()))?;
+        }
+        match hook() {
+            WriteHook::Continue => {}
+            WriteHook::Fail => {
+                if had_old {
+                    std::fs::rename(&old, dir).ok();
+                }
+                bail!("renaming {} (test hook)", tmp.display())
+            }
+            WriteHook::Kill => return Ok(false),
+        }
+        if let Err(e) = std::fs::rename(&tmp, dir) {
+            if had_old {
+                std::fs::rename(&old, dir).ok();
+            }
+            return Err(e).with_context(|| format!("renaming {} to {}", tmp.display(), dir.display()));
+        }
+        if had_old {
+            match hook() {
+                WriteHook::Kill => return Ok(false),
+                _ => {
+                    let _ = std::fs::remove_dir_all(&old);
+                }
+            }
+        }
+        Ok(true)
+    })();
+    match result {
+        Ok(true) => Ok(OUTPUT_FILES.iter().map(|f| dir.join(f)).collect()),
+        Ok(false) => Err(killed()),
+        Err(e) => {
+            let _ = std::fs::remove_dir_all(&tmp);
+            Err(e)
+        }
+    }
+}
+
+/// Step 1 of the [`write_outputs`] protocol: puts back a previous set left in
+/// `.NAME.old-*` when `dir` is missing, and removes the temporaries of processes that
+/// no longer run.
+pub fn recover_outputs(parent: &Path, name: &str, dir: &Path) -> Result<()> {
+    let Ok(entries) = std::fs::read_dir(parent) else { return Ok(()) };
+    let (tmp_prefix, old_prefix) = (format!(".{name}.tmp-"), format!(".{name}.old-"));
+    let me = std::process::id();
+    let alive = |pid: &str| -> bool {
+        match pid.parse::<u32>() {
+            Ok(p) if p == me => false,
+            // a process of that id still runs (Linux); elsewhere assume it does
+            Ok(p) => !Path::new("/proc").is_dir() || Path::new("/proc").join(p.to_string()).exists(),
+            Err(_) => true,
+        }
+    };
+    let mut leftovers: Vec<(PathBuf, bool, String)> = Vec::new();
+    for e in entries.filter_map(|e| e.ok()) {
+        let f = e.file_name().to_string_lossy().into_owned();
+        if let Some(pid) = f.strip_prefix(&tmp_prefix) {
+            leftovers.push((e.path(), false, pid.to_string()));
+        } else if let Some(pid) = f.strip_prefix(&old_prefix) {
+            leftovers.push((e.path(), true, pid.to_string()));
+        }
+    }
+    for (path, is_old, pid) in &leftovers {
+        if *is_old && !dir.exists() && !alive(pid) {
+            std::fs::rename(path, dir)
+                .with_context(|| format!("restoring the previous outputs {} to {}", path.display(), dir.display()))?;
+        }
+    }
+    for (path, _, pid) in &leftovers {
+        if path.exists() && !alive(pid) {
+            std::fs::remove_dir_all(path).with_context(|| format!("removing the leftover {}", path.display()))?;
+        }
+    }
+    Ok(())
+}
+
+/// Writes the three files into `dir`; `Ok(false)` when the hook asked to stop as if
+/// killed.
+fn write_set(resp: &Response, dir: &Path, hook: &mut dyn FnMut() -> WriteHook) -> Result<bool> {
+    macro_rules! point {
+        ($what:expr) => {
+            match hook() {
+                WriteHook::Continue => {}
+                WriteHook::Fail => bail!("writing {}: no space left on device (test hook)", $what),
+                WriteHook::Kill => return Ok(false),
+            }
+        };
+    }
+    let nc = resp.columns.len();
+    let rows = resp.rows();
+    // signals.csv
+    let path = dir.join(OUTPUT_FILES[0]);
+    let ctx = || format!("writing {}", path.display());
+    let mut w = std::io::BufWriter::new(std::fs::File::create(&path).with_context(ctx)?);
+    writeln!(w, "{}", resp.columns.join(",")).with_context(ctx)?;
+    for r in 0..rows {
+        point!(path.display());
+        let row = &resp.data[r * nc..(r + 1) * nc];
+        for (c, v) in row.iter().enumerate() {
+            if c > 0 {
+                w.write_all(b",").with_context(ctx)?;
+            }
+            write!(w, "{v:e}").with_context(ctx)?;
+        }
+        w.write_all(b"\n").with_context(ctx)?;
+    }
+    point!(path.display());
+    w.into_inner().map_err(|e| e.into_error()).with_context(ctx)?.sync_all().with_context(ctx)?;
+    // signals.npy
+    let path = dir.join(OUTPUT_FILES[1]);
+    let ctx = || format!("writing {}", path.display());
+    let mut w = std::io::BufWriter::new(std::fs::File::create(&path).with_context(ctx)?);
+    point!(path.display());
+    w.write_all(&npy_bytes(&[], rows, nc)).with_context(ctx)?;
+    for chunk in resp.data[..rows * nc].chunks(1 << 16) {
+        point!(path.display());
+        for v in chunk {
+            w.write_all(&v.to_le_bytes()).with_context(ctx)?;
+        }
+    }
+    point!(path.display());
+    w.into_inner().map_err(|e| e.into_error()).with_context(ctx)?.sync_all().with_context(ctx)?;
+    // summary.json
+    let path = dir.join(OUTPUT_FILES[2]);
+    let ctx = || format!("writing {}", path.display());
     let json = serde_json::to_string_pretty(&resp.summary)?;
-    paths.push(write_atomic(&dir.join("summary.json"), json.as_bytes())?);
-    Ok(paths)
+    point!(path.display());
+    let mut f = std::fs::File::create(&path).with_context(ctx)?;
+    f.write_all(json.as_bytes()).with_context(ctx)?;
+    point!(path.display());
+    f.sync_all().with_context(ctx)?;
+    Ok(true)
 }
 
 /// NPY v1.0 bytes of a row-major float64 matrix.
@@ -866,15 +1220,4 @@ pub fn npy_bytes(data: &[f64], rows: usize, cols: usize) -> Vec<u8> {
         out.extend_from_slice(&v.to_le_bytes());
     }
     out
-}
-
-fn write_atomic(path: &Path, bytes: &[u8]) -> Result<PathBuf> {
-    let tmp = path.with_extension(format!("{}.partial", path.extension().and_then(|e| e.to_str()).unwrap_or("")));
-    {
-        let mut f = std::fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
-        f.write_all(bytes).with_context(|| format!("writing {}", tmp.display()))?;
-        f.sync_all().ok();
-    }
-    std::fs::rename(&tmp, path).with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
-    Ok(path.to_path_buf())
 }

@@ -530,11 +530,11 @@ impl SpindleSystem {
             }
             if it == 99 {
                 bail!(
-                    "static preloaded equilibrium did not converge: residual {rnorm:.3e} N after 100 iterations (last {last_norm:.3e})"
+                    "static preloaded equilibrium did not converge: residual {rnorm:.3e} N after 100 iterations (last {last_norm:.3e}); check the preloads (bearing_sets[].preload) and the speed"
                 );
             }
             last_norm = rnorm;
-            let dx = analysis::static_solve(&mats.stiffness, &r)?;
+            let dx = analysis::static_solve(&mats.stiffness, &r).map_err(|e| self.explain_static_failure(e, omega))?;
             // limit the largest change of any bearing's relative displacement
             let mut worst: f64 = 0.0;
             for b in 0..nb {
@@ -556,6 +556,67 @@ impl SpindleSystem {
             stiffness: outs.iter().map(|o| o.stiffness).collect(),
             iterations,
         })
+    }
+
+    /// Names the DOF of global index `i`: `beam@x:dir` (or the preload sleeve of a set).
+    pub fn describe_dof(&self, i: usize) -> String {
+        let names = ["x", "y", "z", "ry", "rz"];
+        for (b, mesh) in self.meshes.iter().enumerate() {
+            for (k, x) in mesh.x.iter().enumerate() {
+                for (d, dof) in Dof::ALL.iter().enumerate() {
+                    if self.fe.dof_index(self.first_node[b] + k, *dof) == Some(i) {
+                        return format!("{}@{x}:{}", self.spec.beams[b].name, names[d]);
+                    }
+                }
+            }
+        }
+        for sl in &self.sleeves {
+            for (d, dof) in Dof::ALL.iter().enumerate() {
+                if self.fe.dof_index(sl.node, *dof) == Some(i) {
+                    return format!("preload sleeve of set `{}`:{}", sl.name, names[d]);
+                }
+            }
+        }
+        format!("DOF {i}")
+    }
+
+    /// The error of a failed static solve, with what in the model causes it.
+    fn explain_static_failure(&self, e: fe_core::FeError, omega: f64) -> anyhow::Error {
+        let rpm = format!("{:.0}", (omega * 30.0 / std::f64::consts::PI).abs());
+        let fe_core::FeError::Singular { what: "stiffness", index, .. } = e else {
+            return anyhow!("static preloaded equilibrium at {rpm} rpm: {e}");
+        };
+        let radial_springs = self.spec.springs.iter().any(|s| s.stiffness[1] > 0.0 || s.stiffness[2] > 0.0);
+        let cause = if self.bearings.is_empty() && !radial_springs {
+            "the model has no radial support: no bearing and no spring with radial stiffness (springs[].stiffness[1..2]) holds the shaft".to_string()
+        } else if !self.all_linear()
+            && self.bearings.iter().all(|b| b.offset == 0.0)
+            && self.sleeves.iter().all(|s| s.force_x == 0.0)
+        {
+            "no bearing is preloaded (bearings in no bearing_sets entry, or zero preload): unloaded Jones bearings have no stiffness; give bearing_sets[].preload".to_string()
+        } else {
+            // a DOF with no stiffness at all, if there is one
+            let k = match self.fe.assemble() {
+                Ok(m) => m.stiffness,
+                Err(_) => return anyhow!("static preloaded equilibrium at {rpm} rpm: {e}"),
+            };
+            let n = k.nrows();
+            let diag: Vec<f64> = (0..n)
+                .map(|j| {
+                    let (cp, ri) = (k.symbolic().col_ptr(), k.symbolic().row_idx());
+                    (cp[j]..cp[j + 1]).find(|&q| ri[q] == j).map_or(0.0, |q| k.val()[q])
+                })
+                .collect();
+            let dmax = diag.iter().map(|v| v.abs()).fold(0.0, f64::max);
+            match diag.iter().position(|v| v.is_nan() || v.abs() <= 1e-12 * dmax) {
+                Some(j) => format!("{} has no stiffness (nothing holds it)", self.describe_dof(j)),
+                None => format!(
+                    "near {}: check the supports, the material data and the speed (bearings unloaded by centrifugal force)",
+                    self.describe_dof(index.min(n.saturating_sub(1)))
+                ),
+            }
+        };
+        anyhow!("static preloaded equilibrium at {rpm} rpm: singular stiffness matrix (pivot {index}): {cause}")
     }
 
     /// Sets every bearing coupling to its tangent at the static state at `omega`

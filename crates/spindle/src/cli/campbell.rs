@@ -15,7 +15,7 @@ pub struct Args {
     /// Model file (TOML).
     pub model: PathBuf,
     /// Speed range (rpm): FROM:TO:COUNT, COUNT >= 2 evenly spaced speeds.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub speeds: String,
     /// Number of modes per speed.
     #[arg(long, default_value_t = 8)]

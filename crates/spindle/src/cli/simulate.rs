@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 
 use super::common::load_catalogue;
-use crate::simulate::{CaseSpec, RunOptions, run_case, write_outputs};
+use crate::simulate::{CaseSpec, RunOptions, Simulation, write_outputs};
 
 /// Arguments of `spindle simulate`.
 #[derive(clap::Args)]
@@ -50,7 +50,12 @@ pub fn run(args: Args) -> Result<()> {
     } else {
         None
     };
-    let resp = run_case(&case, &args.case, &cat, RunOptions { duration: args.duration, dt: args.dt, progress })?;
+    let opts = RunOptions { duration: args.duration, dt: args.dt, progress: None };
+    let sim = Simulation::new(&case, &args.case, &cat, &opts)?;
+    for w in sim.warnings() {
+        eprintln!("warning: {w}");
+    }
+    let resp = sim.run(progress)?;
     let files = write_outputs(&resp, &args.out)?;
     let s = &resp.summary;
     if !args.quiet {
