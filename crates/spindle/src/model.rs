@@ -107,7 +107,7 @@ pub struct BeamSpec {
 pub const DEFAULT_MAX_ELEMENT_LENGTH: f64 = 0.01;
 
 /// Largest mesh (nodes over all beams) a model may have: 20 000 nodes, 100 000 DOFs.
-/// A 0.1 mm mesh of the reference spindle has about 7 800 nodes; the sparse analyses
+/// A 0.1 mm mesh of the reference spindle has about 12 000 nodes (60 000 DOFs); the sparse analyses
 /// (static solve, subspace modes, reduced complex modes, FRF, time integration) need
 /// some hundreds of MB at the limit. Checked before meshing, so that a 1000 m segment
 /// or `elements = 1000000000` is refused at once.
@@ -117,6 +117,10 @@ pub const MAX_NODES: usize = 20_000;
 /// 2-30 um; at 0.1 mm a B7010C carries 30 kN axially, three times its static load
 /// rating, and larger offsets have no static equilibrium the Jones model can reach.
 pub const MAX_PRELOAD_OFFSET: f64 = 1e-4;
+
+/// Largest constant-force preload accepted (N): 100 kN, twenty times the heaviest
+/// spindle preload.
+pub const MAX_PRELOAD_FORCE: f64 = 1e5;
 
 /// Physical ranges of material properties accepted by the loader: Young's modulus
 /// (Pa) from soft elastomers to diamond, density (kg/m^3) from foams to osmium.
@@ -734,6 +738,11 @@ impl ModelSpec {
                 }
                 PreloadSpec::Spring { force, spring_stiffness, sleeve_mass, sleeve_radial_stiffness } => {
                     nonneg(&format!("{f}.preload.force"), force)?;
+                    if force > MAX_PRELOAD_FORCE {
+                        return Err(format!(
+                            "{f}.preload.force = {force:e} N is above {MAX_PRELOAD_FORCE:e} N: spindle preload springs give 0.1-5 kN"
+                        ));
+                    }
                     pos(&format!("{f}.preload.spring_stiffness"), spring_stiffness)?;
                     if let Some(m) = sleeve_mass {
                         pos(&format!("{f}.preload.sleeve_mass"), m)?;

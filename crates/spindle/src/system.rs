@@ -121,6 +121,7 @@ fn shear(spec: ShearSpec) -> ShearCoefficient {
 impl SpindleSystem {
     /// Meshes and assembles `spec`; `extra` are points that must be nodes (outputs).
     pub fn build(spec: &ModelSpec, catalogue: &Catalogue, extra: &[Point]) -> Result<SpindleSystem> {
+        check_radial_support(spec)?;
         let nb = spec.beams.len();
         // --- attachment points per beam -------------------------------------------
         let mut points: Vec<Vec<f64>> = vec![Vec::new(); nb];
@@ -704,6 +705,54 @@ impl SpindleSystem {
         let mats = self.fe.assemble()?;
         Ok(mats.at_speed(omega, self.spec.centrifugal_softening))
     }
+}
+
+/// Every beam must be held radially: connected to ground through a chain of bearings
+/// (Jones, or linear with radial stiffness) and springs with radial stiffness. A beam
+/// that is not would be a free rigid body: singular statics, 0 Hz modes.
+fn check_radial_support(spec: &ModelSpec) -> Result<()> {
+    let nb = spec.beams.len();
+    // edges between beams; index nb is ground
+    let mut edges: Vec<(usize, usize)> = Vec::new();
+    let beam_of = |s: &str| -> Option<usize> { spec.parse_end(s, "").ok().map(|p| p.map_or(nb, |p| p.beam)) };
+    for sp in &spec.springs {
+        if (sp.stiffness[1] > 0.0 || sp.stiffness[2] > 0.0)
+            && let (Some(a), Some(b)) = (beam_of(&sp.a), beam_of(&sp.b))
+        {
+            edges.push((a, b));
+        }
+    }
+    for b in &spec.bearings {
+        let radial = match b.model {
+            BearingModelKind::Jones => true,
+            BearingModelKind::Linear => b.linear.is_some_and(|l| l.radial > 0.0),
+        };
+        if radial && let (Some(a), Some(h)) = (beam_of(&b.shaft), beam_of(&b.housing)) {
+            edges.push((a, h));
+        }
+    }
+    let mut held = vec![false; nb + 1];
+    held[nb] = true;
+    loop {
+        let mut changed = false;
+        for &(a, b) in &edges {
+            if held[a] != held[b] {
+                held[a] = true;
+                held[b] = true;
+                changed = true;
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    if let Some(i) = (0..nb).find(|&i| !held[i]) {
+        bail!(
+            "beams[{i}] (`{}`) has no radial support: no chain of bearings or springs with radial stiffness (stiffness[1], stiffness[2]) connects it to ground",
+            spec.beams[i].name
+        );
+    }
+    Ok(())
 }
 
 /// Size of the modal basis for reduced complex-mode analyses: 4x the number of modes

@@ -204,6 +204,19 @@ fn implausible_models_name_the_field() {
     let nosets = d.join("nosets.toml");
     std::fs::write(&nosets, &text[..cut]).unwrap();
     refused(&["modal", nosets.to_str().unwrap()], "no bearing is preloaded", 20.0);
+    // no radial support: the springs of a rotor on springs made axial only
+    let f = std::fs::read_to_string(root().join("data/spindles/friswell-5.9.1.toml")).unwrap();
+    let free = d.join("free.toml");
+    std::fs::write(
+        &free,
+        f.replace("[1e6, 1e6, 1e6, 0.0, 0.0]", "[1e6, 0.0, 0.0, 0.0, 0.0]")
+            .replace("[0.0, 1e6, 1e6, 0.0, 0.0]", "[0.0, 0.0, 0.0, 0.0, 0.0]"),
+    )
+    .unwrap();
+    refused(&["modal", free.to_str().unwrap()], "beams[0] (`shaft`) has no radial support", 10.0);
+    refused(&["frf", free.to_str().unwrap(), "--in", "shaft@0:y", "--out", "shaft@0:y"], "no radial support", 10.0);
+    let spring = reference_with(&d, "spring.toml", "force = 500.0", "force = 1e15");
+    refused(&["modal", &spring], "bearing_sets[1].preload.force = 1e15 N", 10.0);
     // speeds beyond the bearings' limiting speed
     let r = "data/spindles/reference.toml";
     refused(&["modal", r, "--speed", "1e6"], "limiting speed of bearing `B1`", 10.0);
