@@ -18,7 +18,7 @@
 use anyhow::{Context, Result, anyhow, bail};
 use bearing_jones::{Bearing, BearingOutput, BearingState, OperatingPoint};
 use faer::Mat;
-use fe_core::analysis::{self, ComplexModes, Damping, ModalBasis, RealModes};
+use fe_core::analysis::{self, ComplexModes, Damping, RealModes};
 use fe_core::{BeamElement, Coupling5, Disk, Dof, FeModel, LinearSystem, Material, ShearCoefficient};
 
 use crate::catalogue::Catalogue;
@@ -59,6 +59,8 @@ pub struct BearingSlot {
     pub law: BearingLaw,
     /// Coupling id in the FE model (its stiffness is the bearing's tangent).
     pub coupling: usize,
+    /// Limiting speed of the bearing type (rpm, from the catalogue).
+    pub limiting_speed_rpm: f64,
 }
 
 /// The sleeve of a constant-force preload.
@@ -119,6 +121,7 @@ fn shear(spec: ShearSpec) -> ShearCoefficient {
 impl SpindleSystem {
     /// Meshes and assembles `spec`; `extra` are points that must be nodes (outputs).
     pub fn build(spec: &ModelSpec, catalogue: &Catalogue, extra: &[Point]) -> Result<SpindleSystem> {
+        check_radial_support(spec)?;
         let nb = spec.beams.len();
         // --- attachment points per beam -------------------------------------------
         let mut points: Vec<Vec<f64>> = vec![Vec::new(); nb];
@@ -328,6 +331,7 @@ impl SpindleSystem {
                 offset: offsets[i],
                 law,
                 coupling,
+                limiting_speed_rpm: entry.limiting_speed_rpm(),
             });
             states.push(state);
         }
@@ -355,6 +359,27 @@ impl SpindleSystem {
     /// Number of free DOFs.
     pub fn n_dof(&self) -> usize {
         self.fe.n_dof()
+    }
+
+    /// Checks a speed (rpm) against every bearing's limiting speed (catalogue):
+    /// beyond it the Jones model's centrifugal loads unload the inner contacts and the
+    /// results have no meaning (or the stiffness becomes singular). `field` names the
+    /// input in the error.
+    pub fn check_speed(&self, rpm: f64, field: &str) -> Result<()> {
+        if let Some(b) = self
+            .bearings
+            .iter()
+            .filter(|b| rpm.abs() > b.limiting_speed_rpm)
+            .min_by(|a, b| a.limiting_speed_rpm.total_cmp(&b.limiting_speed_rpm))
+        {
+            bail!(
+                "{field} = {rpm} rpm is above the limiting speed of bearing `{}` ({}: {:.0} rpm, catalogue `limiting_speed_rpm`)",
+                b.name,
+                b.type_name,
+                b.limiting_speed_rpm
+            );
+        }
+        Ok(())
     }
 
     /// Spin speed (rad/s, signed by the model's spin direction) for a speed in rpm.
@@ -506,11 +531,11 @@ impl SpindleSystem {
             }
             if it == 99 {
                 bail!(
-                    "static preloaded equilibrium did not converge: residual {rnorm:.3e} N after 100 iterations (last {last_norm:.3e})"
+                    "static preloaded equilibrium did not converge: residual {rnorm:.3e} N after 100 iterations (last {last_norm:.3e}); check the preloads (bearing_sets[].preload) and the speed"
                 );
             }
             last_norm = rnorm;
-            let dx = analysis::static_solve(&mats.stiffness, &r)?;
+            let dx = analysis::static_solve(&mats.stiffness, &r).map_err(|e| self.explain_static_failure(e, omega))?;
             // limit the largest change of any bearing's relative displacement
             let mut worst: f64 = 0.0;
             for b in 0..nb {
@@ -532,6 +557,67 @@ impl SpindleSystem {
             stiffness: outs.iter().map(|o| o.stiffness).collect(),
             iterations,
         })
+    }
+
+    /// Names the DOF of global index `i`: `beam@x:dir` (or the preload sleeve of a set).
+    pub fn describe_dof(&self, i: usize) -> String {
+        let names = ["x", "y", "z", "ry", "rz"];
+        for (b, mesh) in self.meshes.iter().enumerate() {
+            for (k, x) in mesh.x.iter().enumerate() {
+                for (d, dof) in Dof::ALL.iter().enumerate() {
+                    if self.fe.dof_index(self.first_node[b] + k, *dof) == Some(i) {
+                        return format!("{}@{x}:{}", self.spec.beams[b].name, names[d]);
+                    }
+                }
+            }
+        }
+        for sl in &self.sleeves {
+            for (d, dof) in Dof::ALL.iter().enumerate() {
+                if self.fe.dof_index(sl.node, *dof) == Some(i) {
+                    return format!("preload sleeve of set `{}`:{}", sl.name, names[d]);
+                }
+            }
+        }
+        format!("DOF {i}")
+    }
+
+    /// The error of a failed static solve, with what in the model causes it.
+    fn explain_static_failure(&self, e: fe_core::FeError, omega: f64) -> anyhow::Error {
+        let rpm = format!("{:.0}", (omega * 30.0 / std::f64::consts::PI).abs());
+        let fe_core::FeError::Singular { what: "stiffness", index, .. } = e else {
+            return anyhow!("static preloaded equilibrium at {rpm} rpm: {e}");
+        };
+        let radial_springs = self.spec.springs.iter().any(|s| s.stiffness[1] > 0.0 || s.stiffness[2] > 0.0);
+        let cause = if self.bearings.is_empty() && !radial_springs {
+            "the model has no radial support: no bearing and no spring with radial stiffness (springs[].stiffness[1..2]) holds the shaft".to_string()
+        } else if !self.all_linear()
+            && self.bearings.iter().all(|b| b.offset == 0.0)
+            && self.sleeves.iter().all(|s| s.force_x == 0.0)
+        {
+            "no bearing is preloaded (bearings in no bearing_sets entry, or zero preload): unloaded Jones bearings have no stiffness; give bearing_sets[].preload".to_string()
+        } else {
+            // a DOF with no stiffness at all, if there is one
+            let k = match self.fe.assemble() {
+                Ok(m) => m.stiffness,
+                Err(_) => return anyhow!("static preloaded equilibrium at {rpm} rpm: {e}"),
+            };
+            let n = k.nrows();
+            let diag: Vec<f64> = (0..n)
+                .map(|j| {
+                    let (cp, ri) = (k.symbolic().col_ptr(), k.symbolic().row_idx());
+                    (cp[j]..cp[j + 1]).find(|&q| ri[q] == j).map_or(0.0, |q| k.val()[q])
+                })
+                .collect();
+            let dmax = diag.iter().map(|v| v.abs()).fold(0.0, f64::max);
+            match diag.iter().position(|v| v.is_nan() || v.abs() <= 1e-12 * dmax) {
+                Some(j) => format!("{} has no stiffness (nothing holds it)", self.describe_dof(j)),
+                None => format!(
+                    "near {}: check the supports, the material data and the speed (bearings unloaded by centrifugal force)",
+                    self.describe_dof(index.min(n.saturating_sub(1)))
+                ),
+            }
+        };
+        anyhow!("static preloaded equilibrium at {rpm} rpm: singular stiffness matrix (pivot {index}): {cause}")
     }
 
     /// Sets every bearing coupling to its tangent at the static state at `omega`
@@ -593,19 +679,80 @@ impl SpindleSystem {
     }
 
     /// Damped gyroscopic complex modes at `omega`.
+    ///
+    /// On the reduced modal basis of [`reduced_basis_size`] modes, with the structural
+    /// damping projected on it ([`analysis::complex_modes_damped`]): no `n x n` matrix is
+    /// built, so fine meshes beyond the dense limit run too.
     pub fn complex_modes(&mut self, omega: f64, n_modes: usize) -> Result<ComplexModes> {
-        let (sys, c) = self.linear_system(omega)?;
+        let sys = self.linear_system_sparse(omega)?;
         let pairs = self.whirl_pairs();
-        let basis = ModalBasis::Reduced(reduced_basis_size(n_modes, self.n_dof()));
-        Ok(analysis::complex_modes(&sys, Some(&c), n_modes, &pairs, basis)?)
+        let nb = reduced_basis_size(n_modes, self.n_dof());
+        Ok(analysis::complex_modes_damped(&sys, &self.damping_model(), n_modes, &pairs, nb)?)
     }
 
     /// Receptance `out / in` (m/N or rad/(N m) ...) at frequencies `freqs_hz`, speed
-    /// `omega`.
+    /// `omega` (modal superposition with the structural damping projected on the basis,
+    /// [`analysis::receptance_damped`]).
     pub fn receptance(&mut self, omega: f64, input: usize, output: usize, freqs_hz: &[f64]) -> Result<Vec<faer::c64>> {
-        let (sys, c) = self.linear_system(omega)?;
-        Ok(analysis::receptance(&sys, Some(&c), input, output, freqs_hz)?)
+        let sys = self.linear_system_sparse(omega)?;
+        Ok(analysis::receptance_damped(&sys, &self.damping_model(), input, output, freqs_hz)?)
     }
+
+    /// The linearised sparse system at `omega` (bearings at their tangent, C with
+    /// `omega G`), without the structural damping.
+    fn linear_system_sparse(&mut self, omega: f64) -> Result<LinearSystem> {
+        self.linearise(omega)?;
+        let mats = self.fe.assemble()?;
+        Ok(mats.at_speed(omega, self.spec.centrifugal_softening))
+    }
+}
+
+/// Every beam must be held radially: connected to ground through a chain of bearings
+/// (Jones, or linear with radial stiffness) and springs with radial stiffness. A beam
+/// that is not would be a free rigid body: singular statics, 0 Hz modes.
+fn check_radial_support(spec: &ModelSpec) -> Result<()> {
+    let nb = spec.beams.len();
+    // edges between beams; index nb is ground
+    let mut edges: Vec<(usize, usize)> = Vec::new();
+    let beam_of = |s: &str| -> Option<usize> { spec.parse_end(s, "").ok().map(|p| p.map_or(nb, |p| p.beam)) };
+    for sp in &spec.springs {
+        if (sp.stiffness[1] > 0.0 || sp.stiffness[2] > 0.0)
+            && let (Some(a), Some(b)) = (beam_of(&sp.a), beam_of(&sp.b))
+        {
+            edges.push((a, b));
+        }
+    }
+    for b in &spec.bearings {
+        let radial = match b.model {
+            BearingModelKind::Jones => true,
+            BearingModelKind::Linear => b.linear.is_some_and(|l| l.radial > 0.0),
+        };
+        if radial && let (Some(a), Some(h)) = (beam_of(&b.shaft), beam_of(&b.housing)) {
+            edges.push((a, h));
+        }
+    }
+    let mut held = vec![false; nb + 1];
+    held[nb] = true;
+    loop {
+        let mut changed = false;
+        for &(a, b) in &edges {
+            if held[a] != held[b] {
+                held[a] = true;
+                held[b] = true;
+                changed = true;
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    if let Some(i) = (0..nb).find(|&i| !held[i]) {
+        bail!(
+            "beams[{i}] (`{}`) has no radial support: no chain of bearings or springs with radial stiffness (stiffness[1], stiffness[2]) connects it to ground",
+            spec.beams[i].name
+        );
+    }
+    Ok(())
 }
 
 /// Size of the modal basis for reduced complex-mode analyses: 4x the number of modes

@@ -1,11 +1,12 @@
 //! `spindle frf MODEL --in BEAM@X:DIR --out BEAM@X:DIR [--fmax HZ] [--points N] [--json|--csv]`.
 
+use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::{Result, bail};
 use serde::Serialize;
 
-use super::common::{check_rpm, load_model, parse_probe};
+use super::common::{MAX_FRF_POINTS, load_model, parse_probe, speed_of};
 use crate::system::SpindleSystem;
 
 /// Arguments of `spindle frf`.
@@ -77,16 +78,20 @@ pub fn peaks(f: &[f64], mag: &[f64], n: usize) -> Vec<(f64, f64)> {
 /// Computes the FRF.
 pub fn report(args: &Args) -> Result<FrfReport> {
     let (spec, cat) = load_model(&args.model, args.catalogue.as_deref())?;
-    let rpm = check_rpm(args.speed.unwrap_or(spec.speed_rpm), "--speed")?;
+    let (rpm, field) = speed_of(args.speed, &spec)?;
     if !(args.fmax.is_finite() && args.fmin.is_finite() && args.fmin >= 0.0 && args.fmax > args.fmin) {
         bail!("--fmin {} --fmax {}: need finite 0 <= fmin < fmax (Hz)", args.fmin, args.fmax);
     }
     if args.points < 2 {
         bail!("--points {}: need at least 2", args.points);
     }
+    if args.points > MAX_FRF_POINTS {
+        bail!("--points {}: at most {MAX_FRF_POINTS} frequency points", args.points);
+    }
     let (pi, di) = parse_probe(&spec, &args.input, "--in")?;
     let (po, do_) = parse_probe(&spec, &args.output, "--out")?;
     let mut sys = SpindleSystem::build(&spec, &cat, &[pi.clone(), po.clone()])?;
+    sys.check_speed(rpm, field)?;
     let (i, o) = (sys.dof(&pi, di)?, sys.dof(&po, do_)?);
     let omega = sys.omega_from_rpm(rpm);
     let f: Vec<f64> =
@@ -112,20 +117,22 @@ pub fn report(args: &Args) -> Result<FrfReport> {
 /// Runs `spindle frf`.
 pub fn run(args: Args) -> Result<()> {
     let r = report(&args)?;
+    let mut o = super::common::stdout();
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&r)?);
+        writeln!(o, "{}", serde_json::to_string_pretty(&r)?)?;
     } else if args.csv {
         let mut s = String::from("frequency_hz,magnitude,phase_rad\n");
         for k in 0..r.frequency_hz.len() {
             s.push_str(&format!("{},{:e},{}\n", r.frequency_hz[k], r.magnitude[k], r.phase_rad[k]));
         }
-        print!("{s}");
+        write!(o, "{s}")?;
     } else {
-        println!("receptance {} -> {} at {} rpm, {} points", r.input, r.output, r.speed_rpm, r.frequency_hz.len());
-        println!("largest peaks:");
+        writeln!(o, "receptance {} -> {} at {} rpm, {} points", r.input, r.output, r.speed_rpm, r.frequency_hz.len())?;
+        writeln!(o, "largest peaks:")?;
         for (f, m) in &r.peaks {
-            println!("  {f:9.1} Hz  {m:.4e}");
+            writeln!(o, "  {f:9.1} Hz  {m:.4e}")?;
         }
     }
+    o.flush()?;
     Ok(())
 }

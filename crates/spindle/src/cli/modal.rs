@@ -1,11 +1,12 @@
 //! `spindle modal MODEL [--speed RPM] [--modes N] [--json]`.
 
+use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::Result;
 use serde::Serialize;
 
-use super::common::{check_rpm, load_model};
+use super::common::{load_model, speed_of};
 use crate::system::SpindleSystem;
 
 /// Arguments of `spindle modal`.
@@ -66,11 +67,12 @@ pub struct BearingReport {
 /// Computes the modal report.
 pub fn report(args: &Args) -> Result<ModalReport> {
     let (spec, cat) = load_model(&args.model, args.catalogue.as_deref())?;
-    let rpm = check_rpm(args.speed.unwrap_or(spec.speed_rpm), "--speed")?;
+    let (rpm, field) = speed_of(args.speed, &spec)?;
     if args.modes == 0 {
         anyhow::bail!("--modes 0: ask for at least one mode");
     }
     let mut sys = SpindleSystem::build(&spec, &cat, &[])?;
+    sys.check_speed(rpm, field)?;
     let omega = sys.omega_from_rpm(rpm);
     let st = sys.linearise(omega)?;
     let bearings = match &st {
@@ -105,28 +107,33 @@ pub fn report(args: &Args) -> Result<ModalReport> {
 /// Runs `spindle modal`.
 pub fn run(args: Args) -> Result<()> {
     let r = report(&args)?;
+    let mut o = super::common::stdout();
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&r)?);
+        writeln!(o, "{}", serde_json::to_string_pretty(&r)?)?;
+        o.flush()?;
         return Ok(());
     }
-    println!("{} at {} rpm ({} DOFs)", r.model, r.speed_rpm, r.n_dof);
+    writeln!(o, "{} at {} rpm ({} DOFs)", r.model, r.speed_rpm, r.n_dof)?;
     for b in &r.bearings {
-        println!(
+        writeln!(
+            o,
             "  bearing {} ({}): Fx = {:.1} N, k_radial = {:.3e} N/m, k_axial = {:.3e} N/m",
             b.name, b.r#type, b.force[0], b.k_radial_n_per_m, b.k_axial_n_per_m
-        );
+        )?;
     }
-    println!("{:>4} {:>12} {:>10} {:>9} {:>14}", "mode", "f (Hz)", "zeta", "whirl", "f0 (Hz, undamped)");
+    writeln!(o, "{:>4} {:>12} {:>10} {:>9} {:>14}", "mode", "f (Hz)", "zeta", "whirl", "f0 (Hz, undamped)")?;
     for i in 0..r.frequencies_hz.len() {
         let f0 = r.undamped_frequencies_hz.get(i).copied().unwrap_or(f64::NAN);
-        println!(
+        writeln!(
+            o,
             "{:>4} {:>12.2} {:>10.4} {:>9} {:>14.2}",
             i + 1,
             r.frequencies_hz[i],
             r.damping_ratios[i],
             r.whirl[i],
             f0
-        );
+        )?;
     }
+    o.flush()?;
     Ok(())
 }
