@@ -277,8 +277,12 @@ fn npy_versions_dtypes_and_errors() {
     assert!(err_text(read_npy(&p)).contains("truncated"));
     std::fs::write(&p, npy(1, "<f8", "(2, 2)", &[0u8; 32])).unwrap();
     assert!(err_text(read_npy(&p)).contains("1-D"));
-    std::fs::write(&p, npy(1, "<i8", "(1,)", &[0u8; 8])).unwrap();
-    assert!(err_text(read_npy(&p)).contains("dtype"));
+    // integer dtypes of data loggers are converted; others are refused by name
+    std::fs::write(&p, npy(1, "<i8", "(1,)", &5i64.to_le_bytes())).unwrap();
+    assert_eq!(read_npy(&p).unwrap(), vec![5.0]);
+    std::fs::write(&p, npy(1, "<u8", "(1,)", &[0u8; 8])).unwrap();
+    let e = err_text(read_npy(&p));
+    assert!(e.contains("dtype") && e.contains("<u8"), "{e}");
     // mislabelled: raw f64 bytes named .npy
     std::fs::write(&p, &d8).unwrap();
     let e = err_text(read_signal(&p, &ReadOptions::default()));

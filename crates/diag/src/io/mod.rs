@@ -2,14 +2,16 @@
 //! sidecars with the sampling rate, shaft speed and bearing geometry.
 //!
 //! Every reader rejects empty, truncated, mislabelled and non-finite data with an error
-//! that names the file and the problem. [`read_signal`] chooses the reader by extension.
+//! that names the file and the problem. [`read_signal`] chooses the reader by extension;
+//! [`read_signal_bytes`] and [`parse_signal`] read the same formats from bytes in
+//! memory (the path readers are thin wrappers around them).
 //!
 //! | extension | content | sampling rate from |
 //! |---|---|---|
 //! | `.f64` | little-endian IEEE f64, one channel | `--fs` or the sidecar |
 //! | `.csv`, `.txt` | one column or a chosen column (index or header name); an optional header line; separators `,` `;` tab or spaces | `--fs` or the sidecar |
-//! | `.npy` | NumPy format v1/v2/v3, `<f8`, `<f4` (also `>f8`, `>f4`), 1-D or one column/row, C or Fortran order | `--fs` or the sidecar |
-//! | `.wav` | PCM integer (scaled to full scale +-1) or float; channel 0 unless chosen | the header |
+//! | `.npy` | NumPy format v1/v2/v3, `<f8`, `<f4`, `<i8`, `<i4`, `<i2` (also big-endian `>`), converted to f64; 1-D or one column/row, C or Fortran order | `--fs` or the sidecar |
+//! | `.wav` | PCM integer 8/16/24/32 bit (scaled to full scale +-1) or float 32/64 bit; channel 0 unless chosen | the header |
 //! | `.mat` | MAT v5 (see [`mat`]) variable or `struct.field` path | a sibling scalar `sr`, `fs`, `Fs`, `sampling_rate` or the sidecar |
 //!
 //! The sidecar is `<stem>.json` or `<file>.json` next to the signal: an object with
@@ -17,14 +19,68 @@
 //! `shaft_hz`, or `shaft_speed_rpm` / `rpm`), and `bearing` with `n_rolling_elements`
 //! (or `n_balls`), `rolling_element_diameter_{in,mm,m}` (or `ball_diameter_*`),
 //! `pitch_diameter_{in,mm,m}`, `contact_angle_deg` (or `contact_angle_rad`).
+//!
+//! # Limits
+//!
+//! Sizes declared inside a file (NPY `shape`, MAT `dims` and element sizes, WAV chunk
+//! sizes) are checked, with overflow-checked arithmetic, against the bytes actually
+//! present and against [`Limits`] *before* anything is allocated; a refusal names the
+//! file, the field and the value. The defaults ([`Limits::default`]):
+//!
+//! | limit | default | applies to |
+//! |---|---|---|
+//! | [`MAX_FILE_BYTES`] | 2 GiB | size of any signal file read from disk |
+//! | [`MAX_SAMPLES`] | 2^28 = 268 435 456 samples (2 GiB as f64; 45 min at 100 kHz) | samples of one signal; for MAT, all numeric and char elements of the file together |
+//! | [`MAX_DECOMPRESSED_BYTES`] | 2 GiB | decompressed output of all `miCOMPRESSED` elements of a MAT file together (a zlib bomb stops there) |
+//! | [`MAX_MAT_VALUES`] | 2^22 = 4 194 304 | arrays (struct and cell elements included) of one MAT file |
+//! | [`MAX_SIDECAR_BYTES`] | 1 MiB | a JSON sidecar |
+//!
+//! Each `miCOMPRESSED` element is also decompressed no further than the size that its
+//! own inner element tag declares, so a stream that runs on past its element is cut.
 
 pub mod mat;
 
-use crate::error::{DiagError, Result};
+use crate::error::{DiagError, Result, clip, show_f64};
 use bearing_kinematics::KinematicGeometry;
 use serde::Serialize;
 use serde_json::Value;
+use std::io::Read;
 use std::path::{Path, PathBuf};
+
+/// Largest signal file read from disk (bytes).
+pub const MAX_FILE_BYTES: u64 = 2 << 30;
+/// Most samples in one signal (and in all numeric arrays of one MAT file).
+pub const MAX_SAMPLES: usize = 1 << 28;
+/// Most bytes decompressed from the `miCOMPRESSED` elements of one MAT file.
+pub const MAX_DECOMPRESSED_BYTES: usize = 2 << 30;
+/// Most arrays (including struct and cell elements) in one MAT file.
+pub const MAX_MAT_VALUES: usize = 1 << 22;
+/// Largest JSON sidecar (bytes).
+pub const MAX_SIDECAR_BYTES: u64 = 1 << 20;
+
+/// Resource limits of the readers (see the module documentation).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Limits {
+    /// Largest file read from disk (bytes).
+    pub max_file_bytes: u64,
+    /// Most samples of one signal; for MAT files, of all numeric and char arrays.
+    pub max_samples: usize,
+    /// Most decompressed bytes of all `miCOMPRESSED` elements of a MAT file.
+    pub max_decompressed_bytes: usize,
+    /// Most arrays (struct and cell elements included) of a MAT file.
+    pub max_mat_values: usize,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits {
+            max_file_bytes: MAX_FILE_BYTES,
+            max_samples: MAX_SAMPLES,
+            max_decompressed_bytes: MAX_DECOMPRESSED_BYTES,
+            max_mat_values: MAX_MAT_VALUES,
+        }
+    }
+}
 
 /// A signal and what is known about how it was recorded.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -52,12 +108,26 @@ pub struct ReadOptions {
     pub var: Option<String>,
 }
 
-fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> DiagError + '_ {
-    move |source| DiagError::Io { path: path.to_path_buf(), source }
+fn ferr(path: &Path, problem: impl std::fmt::Display) -> DiagError {
+    DiagError::format(path, problem)
 }
 
-fn ferr(path: &Path, problem: impl Into<String>) -> DiagError {
-    DiagError::Format { path: path.to_path_buf(), problem: problem.into() }
+/// Reads a whole file, refusing files larger than `max` bytes before reading them.
+fn read_file(path: &Path, max: u64) -> Result<Vec<u8>> {
+    let io_err = |source| DiagError::Io { path: path.to_path_buf(), source };
+    let f = std::fs::File::open(path).map_err(io_err)?;
+    let too_big = |n: u64| ferr(path, format!("file size {n} bytes exceeds the limit of {max} bytes"));
+    if let Ok(m) = f.metadata()
+        && m.len() > max
+    {
+        return Err(too_big(m.len()));
+    }
+    let mut b = Vec::new();
+    f.take(max.saturating_add(1)).read_to_end(&mut b).map_err(io_err)?;
+    if b.len() as u64 > max {
+        return Err(too_big(b.len() as u64));
+    }
+    Ok(b)
 }
 
 /// Rejects empty data and non-finite samples.
@@ -71,22 +141,47 @@ fn finish(path: &Path, x: Vec<f64>) -> Result<Vec<f64>> {
     Ok(x)
 }
 
+/// Refuses `n` samples above the limit (`field` names what declared them).
+fn check_count(path: &Path, field: &str, n: usize, limits: &Limits) -> Result<()> {
+    if n > limits.max_samples {
+        return Err(ferr(path, format!("{field}: {n} samples exceed the limit of {} samples", limits.max_samples)));
+    }
+    Ok(())
+}
+
 /// Reads a raw little-endian f64 file.
 pub fn read_f64(path: &Path) -> Result<Vec<f64>> {
-    let b = std::fs::read(path).map_err(io_err(path))?;
+    let limits = Limits::default();
+    parse_f64(&read_file(path, limits.max_file_bytes)?, path, &limits)
+}
+
+/// Parses raw little-endian f64 bytes; `path` names them in errors.
+pub fn parse_f64(b: &[u8], path: &Path, limits: &Limits) -> Result<Vec<f64>> {
     if b.is_empty() {
         return Err(ferr(path, "empty file"));
     }
-    if b.len() % 8 != 0 {
-        return Err(ferr(path, format!("{} bytes is not a whole number of 8-byte f64 samples (truncated?)", b.len())));
+    if !b.len().is_multiple_of(8) {
+        return Err(ferr(
+            path,
+            format!("data size {} bytes is not a whole number of 8-byte f64 samples (truncated?)", b.len()),
+        ));
     }
+    check_count(path, "data size", b.len() / 8, limits)?;
     finish(path, b.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8]))).collect())
 }
 
 /// Reads one column of a delimited text file. `column`: 0-based index or header name;
 /// `None` requires a single column.
 pub fn read_csv(path: &Path, column: Option<&str>) -> Result<Vec<f64>> {
-    let text = std::fs::read_to_string(path).map_err(io_err(path))?;
+    let limits = Limits::default();
+    parse_csv(&read_file(path, limits.max_file_bytes)?, column, path, &limits)
+}
+
+/// Parses delimited text (see [`read_csv`]); `path` names it in errors.
+pub fn parse_csv(bytes: &[u8], column: Option<&str>, path: &Path, limits: &Limits) -> Result<Vec<f64>> {
+    let text = std::str::from_utf8(bytes)
+        .map_err(|e| ferr(path, format!("not UTF-8 text (invalid byte at offset {})", e.valid_up_to())))?;
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let split = |l: &str| -> Vec<String> {
         let l = l.trim();
         let parts: Vec<&str> = if l.contains(',') {
@@ -110,41 +205,55 @@ pub fn read_csv(path: &Path, column: Option<&str>) -> Result<Vec<f64>> {
         None => {
             return Err(ferr(
                 path,
-                format!("{ncol} columns ({}); choose one by index or name", first_cells.join(", ")),
+                format!("{ncol} columns ({}); choose one by index or name", clip(first_cells.join(", "))),
             ));
         }
         Some(c) => match c.parse::<usize>() {
             Ok(i) if i < ncol => i,
             Ok(i) => return Err(ferr(path, format!("column {i} does not exist ({ncol} columns)"))),
-            Err(_) if header => first_cells.iter().position(|h| h == c).ok_or_else(|| DiagError::NotFound {
-                path: path.to_path_buf(),
-                name: c.to_string(),
-                available: first_cells.clone(),
-            })?,
-            Err(_) => return Err(ferr(path, format!("column `{c}` asked for, but the file has no header line"))),
+            Err(_) if header => first_cells
+                .iter()
+                .position(|h| h == c)
+                .ok_or_else(|| DiagError::not_found(path, c, first_cells.clone()))?,
+            Err(_) => {
+                return Err(ferr(path, format!("column `{}` asked for, but the file has no header line", clip(c))));
+            }
         },
     };
     let mut x = Vec::new();
-    let parse_row = |lineno: usize, cells: &[String], x: &mut Vec<f64>| -> Result<()> {
+    let mut parse_row = |lineno: usize, cells: &[String]| -> Result<()> {
         let cell = cells
             .get(col)
             .ok_or_else(|| ferr(path, format!("line {}: {} columns, column {col} missing", lineno + 1, cells.len())))?;
-        let v: f64 = cell.parse().map_err(|_| ferr(path, format!("line {}: `{cell}` is not a number", lineno + 1)))?;
+        let v: f64 =
+            cell.parse().map_err(|_| ferr(path, format!("line {}: `{}` is not a number", lineno + 1, clip(cell))))?;
+        if x.len() >= limits.max_samples {
+            return Err(ferr(
+                path,
+                format!("line {}: more than the limit of {} samples", lineno + 1, limits.max_samples),
+            ));
+        }
         x.push(v);
         Ok(())
     };
     if !header {
-        parse_row(0, &first_cells, &mut x)?;
+        parse_row(0, &first_cells)?;
     }
     for (i, l) in lines {
-        parse_row(i, &split(l), &mut x)?;
+        parse_row(i, &split(l))?;
     }
     finish(path, x)
 }
 
-/// Reads a `.npy` array of f8 or f4, 1-D or with a single row or column.
+/// Reads a `.npy` array (f8, f4, i8, i4, i2, either byte order), 1-D or with a single
+/// row or column, converted to f64.
 pub fn read_npy(path: &Path) -> Result<Vec<f64>> {
-    let b = std::fs::read(path).map_err(io_err(path))?;
+    let limits = Limits::default();
+    parse_npy(&read_file(path, limits.max_file_bytes)?, path, &limits)
+}
+
+/// Parses the bytes of a `.npy` file (see [`read_npy`]); `path` names it in errors.
+pub fn parse_npy(b: &[u8], path: &Path, limits: &Limits) -> Result<Vec<f64>> {
     if b.is_empty() {
         return Err(ferr(path, "empty file"));
     }
@@ -152,16 +261,17 @@ pub fn read_npy(path: &Path) -> Result<Vec<f64>> {
         return Err(ferr(path, "not a .npy file (bad magic; expected \\x93NUMPY)"));
     }
     let (hlen, hstart) = match b[6] {
-        1 => (u16::from_le_bytes([b[8], b[9]]) as usize, 10),
+        1 => (u16::from_le_bytes([b[8], b[9]]) as usize, 10usize),
         2 | 3 if b.len() >= 12 => (u32::from_le_bytes([b[8], b[9], b[10], b[11]]) as usize, 12),
+        2 | 3 => return Err(ferr(path, format!("truncated .npy header: {} bytes", b.len()))),
         v => return Err(ferr(path, format!("unsupported .npy version {v}"))),
     };
-    if hstart + hlen > b.len() {
-        return Err(ferr(path, "truncated .npy header"));
-    }
-    let header = String::from_utf8_lossy(&b[hstart..hstart + hlen]).to_string();
+    let hend = hstart.checked_add(hlen).filter(|&e| e <= b.len()).ok_or_else(|| {
+        ferr(path, format!("truncated .npy header: header length {hlen} bytes, {} present", b.len() - hstart))
+    })?;
+    let header = String::from_utf8_lossy(&b[hstart..hend]);
     let field = |key: &str| -> Option<String> {
-        let i = header.find(&format!("'{key}'"))?;
+        let i = header.find(&format!("'{key}'")).or_else(|| header.find(&format!("\"{key}\"")))?;
         let rest = header[i + key.len() + 2..].trim_start().strip_prefix(':')?.trim_start();
         let end = if rest.starts_with('(') { rest.find(')')? + 1 } else { rest.find([',', '}']).unwrap_or(rest.len()) };
         Some(rest[..end].trim().to_string())
@@ -169,38 +279,71 @@ pub fn read_npy(path: &Path) -> Result<Vec<f64>> {
     let descr = field("descr").ok_or_else(|| ferr(path, "npy header has no 'descr'"))?;
     let descr = descr.trim_matches(|c| c == '\'' || c == '"').to_string();
     let shape_s = field("shape").ok_or_else(|| ferr(path, "npy header has no 'shape'"))?;
-    let shape: Vec<usize> = shape_s
-        .trim_matches(|c| c == '(' || c == ')')
+    let bad_shape = |why: &str| ferr(path, format!("shape {}: {why}", clip(&shape_s)));
+    let inner = shape_s
+        .strip_prefix('(')
+        .and_then(|s| s.strip_suffix(')'))
+        .ok_or_else(|| bad_shape("not a tuple of dimensions"))?;
+    let shape: Vec<usize> = inner
         .split(',')
         .filter(|s| !s.trim().is_empty())
-        .map(|s| s.trim().parse::<usize>().map_err(|_| ferr(path, format!("bad shape {shape_s}"))))
+        .map(|s| {
+            let s = s.trim();
+            s.strip_suffix('L').unwrap_or(s).parse::<usize>().map_err(|_| bad_shape("dimensions must be integers >= 0"))
+        })
         .collect::<Result<_>>()?;
-    let n: usize = shape.iter().product();
-    let non_unit = shape.iter().filter(|&&d| d > 1).count();
-    if non_unit > 1 {
-        return Err(ferr(path, format!("shape {shape_s}: only 1-D arrays or a single row/column are signals")));
+    let n = shape
+        .iter()
+        .try_fold(1usize, |a, &d| a.checked_mul(d))
+        .ok_or_else(|| bad_shape("the number of elements overflows"))?;
+    if shape.iter().filter(|&&d| d > 1).count() > 1 {
+        return Err(bad_shape("only 1-D arrays or a single row/column are signals"));
     }
-    let (size, big, float) = match descr.as_str() {
-        "<f8" | "f8" | "=f8" => (8, false, true),
-        ">f8" => (8, true, true),
-        "<f4" | "f4" | "=f4" => (4, false, false),
-        ">f4" => (4, true, false),
-        d => return Err(ferr(path, format!("dtype {d} is not supported (use <f8 or <f4)"))),
+    // (bytes per value, big-endian, kind) — `f` float, `i` signed integer
+    let (size, big, kind) = match descr.as_str() {
+        "<f8" | "f8" | "=f8" => (8, false, 'f'),
+        ">f8" => (8, true, 'f'),
+        "<f4" | "f4" | "=f4" => (4, false, 'f'),
+        ">f4" => (4, true, 'f'),
+        "<i8" | "i8" | "=i8" => (8, false, 'i'),
+        ">i8" => (8, true, 'i'),
+        "<i4" | "i4" | "=i4" => (4, false, 'i'),
+        ">i4" => (4, true, 'i'),
+        "<i2" | "i2" | "=i2" => (2, false, 'i'),
+        ">i2" => (2, true, 'i'),
+        d => {
+            return Err(ferr(
+                path,
+                format!("descr '{}': dtype not supported (f8, f4, i8, i4 or i2, either byte order)", clip(d)),
+            ));
+        }
     };
-    let data = &b[hstart + hlen..];
-    if data.len() < n * size {
+    check_count(path, &format!("shape {}", clip(&shape_s)), n, limits)?;
+    let data = &b[hend..];
+    let nbytes = n.checked_mul(size).ok_or_else(|| bad_shape("the data size overflows"))?;
+    if data.len() < nbytes {
         return Err(ferr(
             path,
-            format!("truncated: shape {shape_s} needs {} data bytes, {} present", n * size, data.len()),
+            format!("truncated: shape {} needs data size {nbytes} bytes, {} present", clip(&shape_s), data.len()),
         ));
     }
-    let x: Vec<f64> = data[..n * size]
+    let x: Vec<f64> = data[..nbytes]
         .chunks_exact(size)
-        .map(|c| match (float, big) {
-            (true, false) => f64::from_le_bytes(c.try_into().unwrap_or([0; 8])),
-            (true, true) => f64::from_be_bytes(c.try_into().unwrap_or([0; 8])),
-            (false, false) => f32::from_le_bytes(c.try_into().unwrap_or([0; 4])) as f64,
-            (false, true) => f32::from_be_bytes(c.try_into().unwrap_or([0; 4])) as f64,
+        .map(|c| {
+            let mut a = [0u8; 8];
+            a[..size].copy_from_slice(c);
+            match (kind, size, big) {
+                ('f', 8, false) => f64::from_le_bytes(a),
+                ('f', 8, true) => f64::from_be_bytes(a),
+                ('f', _, false) => f32::from_le_bytes([a[0], a[1], a[2], a[3]]) as f64,
+                ('f', _, true) => f32::from_be_bytes([a[0], a[1], a[2], a[3]]) as f64,
+                (_, 8, false) => i64::from_le_bytes(a) as f64,
+                (_, 8, true) => i64::from_be_bytes(a) as f64,
+                (_, 4, false) => i32::from_le_bytes([a[0], a[1], a[2], a[3]]) as f64,
+                (_, 4, true) => i32::from_be_bytes([a[0], a[1], a[2], a[3]]) as f64,
+                (_, _, false) => i16::from_le_bytes([a[0], a[1]]) as f64,
+                (_, _, true) => i16::from_be_bytes([a[0], a[1]]) as f64,
+            }
         })
         .collect();
     finish(path, x)
@@ -209,36 +352,118 @@ pub fn read_npy(path: &Path) -> Result<Vec<f64>> {
 /// Reads one channel of a WAV file; returns the samples and the sampling rate (Hz).
 /// Integer samples are scaled to full scale +-1.
 pub fn read_wav(path: &Path, channel: usize) -> Result<(Vec<f64>, f64)> {
-    let mut r = hound::WavReader::open(path).map_err(|e| ferr(path, format!("not a readable WAV file: {e}")))?;
-    let spec = r.spec();
-    let nch = spec.channels as usize;
+    let limits = Limits::default();
+    parse_wav(&read_file(path, limits.max_file_bytes)?, channel, path, &limits)
+}
+
+/// Parses the bytes of a WAV file (RIFF `fmt ` and `data` chunks; PCM, IEEE float and
+/// WAVE_FORMAT_EXTENSIBLE with either subformat); `path` names it in errors.
+pub fn parse_wav(b: &[u8], channel: usize, path: &Path, limits: &Limits) -> Result<(Vec<f64>, f64)> {
+    let bad = |problem: String| ferr(path, format!("not a readable WAV file: {problem}"));
+    if b.is_empty() {
+        return Err(ferr(path, "empty file"));
+    }
+    if b.len() < 12 || &b[..4] != b"RIFF" || &b[8..12] != b"WAVE" {
+        return Err(bad("no RIFF/WAVE header".into()));
+    }
+    let u16at = |p: usize| u16::from_le_bytes([b[p], b[p + 1]]);
+    let u32at = |p: usize| u32::from_le_bytes([b[p], b[p + 1], b[p + 2], b[p + 3]]);
+    // (format tag, channels, rate, bits per sample, block align)
+    let mut fmt: Option<(u16, u16, u32, u16, u16)> = None;
+    let mut pos = 12usize;
+    let data = loop {
+        if pos.checked_add(8).is_none_or(|e| e > b.len()) {
+            return Err(bad(format!("no `data` chunk (truncated at byte {pos})")));
+        }
+        let id = &b[pos..pos + 4];
+        let size = u32at(pos + 4) as usize;
+        let start = pos + 8;
+        let avail = b.len() - start;
+        if id == b"data" {
+            if fmt.is_none() {
+                return Err(bad("`data` chunk before the `fmt ` chunk".into()));
+            }
+            if size > avail {
+                return Err(ferr(path, format!("truncated WAV data: data chunk size {size} bytes, {avail} present")));
+            }
+            break &b[start..start + size];
+        }
+        if size > avail {
+            return Err(bad(format!(
+                "chunk `{}` size {size} bytes, {avail} present",
+                clip(String::from_utf8_lossy(id))
+            )));
+        }
+        if id == b"fmt " {
+            if size < 16 {
+                return Err(bad(format!("fmt chunk size {size} bytes, at least 16 needed")));
+            }
+            let mut tag = u16at(start);
+            if tag == 0xfffe {
+                if size < 40 {
+                    return Err(bad(format!("extensible fmt chunk size {size} bytes, 40 needed")));
+                }
+                tag = u16at(start + 24);
+            }
+            fmt = Some((tag, u16at(start + 2), u32at(start + 4), u16at(start + 14), u16at(start + 12)));
+        }
+        pos = start.saturating_add(size).saturating_add(size & 1);
+    };
+    let Some((tag, nch, rate, bits, align)) = fmt else { return Err(bad("no `fmt ` chunk".into())) };
+    let nch = nch as usize;
+    if nch == 0 {
+        return Err(bad("channels 0".into()));
+    }
     if channel >= nch {
         return Err(ferr(path, format!("channel {channel} does not exist ({nch} channels)")));
     }
-    let fs = spec.sample_rate as f64;
-    let x: Vec<f64> = match spec.sample_format {
-        hound::SampleFormat::Float => r
-            .samples::<f32>()
-            .collect::<std::result::Result<Vec<_>, _>>()
-            .map_err(|e| ferr(path, format!("truncated or corrupt WAV data: {e}")))?
-            .iter()
-            .skip(channel)
-            .step_by(nch)
-            .map(|&v| v as f64)
-            .collect(),
-        hound::SampleFormat::Int => {
-            let scale = 1.0 / (1u64 << (spec.bits_per_sample - 1)) as f64;
-            r.samples::<i32>()
-                .collect::<std::result::Result<Vec<_>, _>>()
-                .map_err(|e| ferr(path, format!("truncated or corrupt WAV data: {e}")))?
-                .iter()
-                .skip(channel)
-                .step_by(nch)
-                .map(|&v| v as f64 * scale)
-                .collect()
+    if rate == 0 {
+        return Err(bad("sample rate 0 Hz".into()));
+    }
+    let width = align as usize / nch;
+    if width == 0 || width * nch != align as usize {
+        return Err(bad(format!("block align {align} bytes is not a whole sample size for {nch} channels")));
+    }
+    let float = match (tag, width) {
+        (1, 1..=4) => false,
+        (3, 4 | 8) => true,
+        _ => {
+            return Err(bad(format!(
+                "format tag {tag} with {width}-byte samples ({bits} bits per sample) is not supported \
+                 (PCM 8/16/24/32 bit, float 32/64 bit)"
+            )));
         }
     };
-    Ok((finish(path, x)?, fs))
+    if bits as usize > 8 * width || bits == 0 {
+        return Err(bad(format!("bits per sample {bits} do not fit {width}-byte samples")));
+    }
+    if data.len() % align as usize != 0 {
+        return Err(ferr(
+            path,
+            format!("truncated or corrupt WAV data: data size {} bytes is not a multiple of {align}", data.len()),
+        ));
+    }
+    let frames = data.len() / align as usize;
+    check_count(path, "data size", frames, limits)?;
+    let scale = 1.0 / (1u64 << (8 * width - 1)) as f64;
+    let x: Vec<f64> = data
+        .chunks_exact(align as usize)
+        .map(|frame| {
+            let c = &frame[channel * width..(channel + 1) * width];
+            match (float, width) {
+                (true, 4) => f32::from_le_bytes([c[0], c[1], c[2], c[3]]) as f64,
+                (true, _) => f64::from_le_bytes(c.try_into().unwrap_or([0; 8])),
+                (false, 1) => (c[0] as f64 - 128.0) * scale,
+                (false, _) => {
+                    // little-endian signed integer of `width` bytes, sign-extended
+                    let mut a = [0u8; 4];
+                    a[4 - width..].copy_from_slice(c);
+                    (i32::from_le_bytes(a) >> (8 * (4 - width))) as f64 * scale
+                }
+            }
+        })
+        .collect();
+    Ok((finish(path, x)?, rate as f64))
 }
 
 /// Metadata of a JSON sidecar.
@@ -268,8 +493,18 @@ pub fn find_sidecar(path: &Path) -> Option<PathBuf> {
 
 /// Parses a sidecar file (see the module doc for the keys).
 pub fn read_sidecar(path: &Path) -> Result<Sidecar> {
-    let text = std::fs::read_to_string(path).map_err(io_err(path))?;
-    let v: Value = serde_json::from_str(&text).map_err(|e| ferr(path, format!("not valid JSON: {e}")))?;
+    parse_sidecar(&read_file(path, MAX_SIDECAR_BYTES)?, path)
+}
+
+/// Parses the bytes of a JSON sidecar; `path` names it in errors.
+pub fn parse_sidecar(bytes: &[u8], path: &Path) -> Result<Sidecar> {
+    if bytes.len() as u64 > MAX_SIDECAR_BYTES {
+        return Err(ferr(path, format!("sidecar size {} bytes exceeds the limit of {MAX_SIDECAR_BYTES}", bytes.len())));
+    }
+    let v: Value = serde_json::from_slice(bytes).map_err(|e| ferr(path, format!("not valid JSON: {}", clip(e))))?;
+    if !v.is_object() {
+        return Err(ferr(path, "not a JSON object"));
+    }
     let num =
         |obj: &Value, keys: &[&str]| -> Option<f64> { keys.iter().find_map(|k| obj.get(*k).and_then(Value::as_f64)) };
     let fs = num(&v, &["sampling_rate_hz", "fs", "fs_hz", "sample_rate", "sampling_rate"]);
@@ -290,13 +525,19 @@ pub fn read_sidecar(path: &Path) -> Result<Sidecar> {
             let a = num(b, &["contact_angle_deg"]).map(f64::to_radians).or_else(|| num(b, &["contact_angle_rad"]));
             match (n, d, dm) {
                 (Some(n), Some(d), Some(dm)) => {
+                    if !(n.fract() == 0.0 && (1.0..=10_000.0).contains(&n)) {
+                        return Err(ferr(
+                            path,
+                            format!("bearing.n_rolling_elements = {} must be a whole number in 1..=10000", show_f64(n)),
+                        ));
+                    }
                     let g = KinematicGeometry {
                         n_balls: n as usize,
                         ball_diameter: d,
                         pitch_diameter: dm,
                         contact_angle: a.unwrap_or(0.0),
                     };
-                    g.validate().map_err(|e| ferr(path, e.to_string()))?;
+                    g.validate().map_err(|e| ferr(path, format!("bearing: {}", clip(e))))?;
                     Some(g)
                 }
                 _ => None,
@@ -308,18 +549,74 @@ pub fn read_sidecar(path: &Path) -> Result<Sidecar> {
         if let Some(x) = val
             && !(x.is_finite() && x > 0.0)
         {
-            return Err(ferr(path, format!("{name} {x} is not finite and > 0")));
+            return Err(ferr(path, format!("{name} {} is not finite and > 0", show_f64(x))));
         }
     }
     let label = v.get("fault_type").and_then(Value::as_str).map(str::to_string);
     Ok(Sidecar { fs, shaft_hz, geometry, label })
 }
 
+impl Signal {
+    /// Completes the signal with a sidecar's metadata where the file itself has none,
+    /// and checks the sampling rate.
+    pub fn with_sidecar(mut self, sc: Option<&Sidecar>, path: &Path) -> Result<Signal> {
+        if let Some(s) = sc {
+            self.fs = self.fs.or(s.fs);
+            self.shaft_hz = self.shaft_hz.or(s.shaft_hz);
+            self.geometry = s.geometry;
+            self.label = s.label.clone();
+        }
+        if let Some(fs) = self.fs
+            && !(fs.is_finite() && fs > 0.0)
+        {
+            return Err(ferr(path, format!("sampling rate {} is not finite and > 0", show_f64(fs))));
+        }
+        if let Some(f) = self.shaft_hz
+            && !(f.is_finite() && f >= 0.0)
+        {
+            return Err(ferr(path, format!("shaft speed {} Hz is not finite and >= 0", show_f64(f))));
+        }
+        Ok(self)
+    }
+}
+
 /// Reads a signal of any supported format (by extension), with its sidecar's metadata
 /// where the file itself has none.
 pub fn read_signal(path: &Path, opts: &ReadOptions) -> Result<Signal> {
-    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
-    let var = opts.var.as_deref();
+    let limits = Limits::default();
+    let kind = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    if !KINDS.contains(&kind.as_str()) {
+        return Err(unknown_kind(path, &kind));
+    }
+    let bytes = read_file(path, limits.max_file_bytes)?;
+    let sig = parse_signal(&kind, &bytes, opts.var.as_deref(), path, &limits)?;
+    drop(bytes);
+    let sc = match find_sidecar(path) {
+        Some(p) => Some(read_sidecar(&p)?),
+        None => None,
+    };
+    sig.with_sidecar(sc.as_ref(), path)
+}
+
+/// Signal kinds (file extensions) known to [`parse_signal`].
+pub const KINDS: [&str; 8] = ["f64", "bin", "csv", "txt", "tsv", "npy", "wav", "mat"];
+
+fn unknown_kind(path: &Path, kind: &str) -> DiagError {
+    ferr(path, format!("unknown signal format `.{}` (known: .f64, .csv, .txt, .npy, .wav, .mat)", clip(kind)))
+}
+
+/// Reads a signal from bytes in memory: `kind` is the format's file extension (`mat`,
+/// `npy`, `csv`, `wav`, `f64`...), `var` as in [`ReadOptions::var`]. Errors name the
+/// source `<bytes>.<kind>`; the default [`Limits`] apply; no sidecar is looked for.
+pub fn read_signal_bytes(kind: &str, bytes: &[u8], var: Option<&str>) -> Result<Signal> {
+    let kind = kind.trim_start_matches('.').to_ascii_lowercase();
+    let origin = PathBuf::from(format!("<bytes>.{}", clip(&kind)));
+    parse_signal(&kind, bytes, var, &origin, &Limits::default())?.with_sidecar(None, &origin)
+}
+
+/// Parses the bytes of a signal file of format `kind` (a file extension); `path` names
+/// it in errors and in [`Signal::source`]. The sidecar is not consulted.
+pub fn parse_signal(kind: &str, bytes: &[u8], var: Option<&str>, path: &Path, limits: &Limits) -> Result<Signal> {
     let mut sig = Signal {
         samples: vec![],
         fs: None,
@@ -328,15 +625,15 @@ pub fn read_signal(path: &Path, opts: &ReadOptions) -> Result<Signal> {
         label: None,
         source: path.display().to_string(),
     };
-    match ext.as_str() {
-        "f64" | "bin" => sig.samples = read_f64(path)?,
+    match kind {
+        "f64" | "bin" => sig.samples = parse_f64(bytes, path, limits)?,
         "csv" | "txt" | "tsv" => {
-            sig.samples = read_csv(path, var)?;
+            sig.samples = parse_csv(bytes, var, path, limits)?;
             if let Some(c) = var {
                 sig.source = format!("{} column {c}", path.display());
             }
         }
-        "npy" => sig.samples = read_npy(path)?,
+        "npy" => sig.samples = parse_npy(bytes, path, limits)?,
         "wav" => {
             let ch = match var {
                 Some(c) => {
@@ -344,12 +641,12 @@ pub fn read_signal(path: &Path, opts: &ReadOptions) -> Result<Signal> {
                 }
                 None => 0,
             };
-            let (x, fs) = read_wav(path, ch)?;
+            let (x, fs) = parse_wav(bytes, ch, path, limits)?;
             sig.samples = x;
             sig.fs = Some(fs);
         }
         "mat" => {
-            let m = mat::MatFile::open(path)?;
+            let mut m = mat::MatFile::parse_with(bytes, path, limits)?;
             let name = match var {
                 Some(v) => v.to_string(),
                 None => {
@@ -358,25 +655,32 @@ pub fn read_signal(path: &Path, opts: &ReadOptions) -> Result<Signal> {
                     if long.len() == 1 {
                         long[0].0.clone()
                     } else {
-                        return Err(DiagError::NotFound {
-                            path: path.to_path_buf(),
-                            name: "(none given: several or no signal-like arrays; choose one)".into(),
-                            available: m.listing(),
-                        });
+                        return Err(DiagError::not_found(
+                            path,
+                            "(none given: several or no signal-like arrays; choose one)",
+                            m.listing(),
+                        ));
                     }
                 }
             };
-            match m.get(&name)? {
+            let shown = clip(&name);
+            match m.get_mut(&name)? {
                 MatValue::Numeric { real, dims, complex } => {
                     if *complex {
-                        return Err(ferr(path, format!("`{name}` is complex; a real signal is needed")));
+                        return Err(ferr(path, format!("`{shown}` is complex; a real signal is needed")));
                     }
                     if dims.iter().filter(|&&d| d > 1).count() > 1 {
-                        return Err(ferr(path, format!("`{name}` is a {dims:?} matrix; a vector is needed")));
+                        return Err(ferr(
+                            path,
+                            format!(
+                                "`{shown}` is a {} matrix; a vector is needed",
+                                clip(dims.iter().map(|d| d.to_string()).collect::<Vec<_>>().join("x"))
+                            ),
+                        ));
                     }
-                    sig.samples = finish(path, real.clone())?;
+                    sig.samples = finish(path, std::mem::take(real))?;
                 }
-                other => return Err(ferr(path, format!("`{name}` is not numeric ({})", other.describe_pub()))),
+                other => return Err(ferr(path, format!("`{shown}` is not numeric ({})", other.describe_pub()))),
             }
             // sibling scalars: sampling rate and shaft speed
             let parent = name.rsplit_once('.').map(|(p, _)| format!("{p}."));
@@ -398,24 +702,7 @@ pub fn read_signal(path: &Path, opts: &ReadOptions) -> Result<Signal> {
             }
             sig.source = format!("{}:{name}", path.display());
         }
-        e => {
-            return Err(ferr(
-                path,
-                format!("unknown signal format `.{e}` (known: .f64, .csv, .txt, .npy, .wav, .mat)"),
-            ));
-        }
-    }
-    if let Some(sc) = find_sidecar(path) {
-        let s = read_sidecar(&sc)?;
-        sig.fs = sig.fs.or(s.fs);
-        sig.shaft_hz = sig.shaft_hz.or(s.shaft_hz);
-        sig.geometry = s.geometry;
-        sig.label = s.label;
-    }
-    if let Some(fs) = sig.fs
-        && !(fs.is_finite() && fs > 0.0)
-    {
-        return Err(ferr(path, format!("sampling rate {fs} is not finite and > 0")));
+        e => return Err(unknown_kind(path, e)),
     }
     Ok(sig)
 }
