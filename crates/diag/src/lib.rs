@@ -37,7 +37,9 @@
 //! [`io`] reads raw `.f64`, `.csv`, `.npy`, `.wav` and MATLAB v5 `.mat` (including
 //! compressed elements and struct fields such as `bearing.gs`), with JSON sidecars
 //! for the sampling rate, shaft speed and bearing geometry; malformed files give
-//! errors naming the file and the problem.
+//! short errors naming the file, the field and the value. Sizes declared inside a file
+//! are checked against the bytes present and against [`io::Limits`] before anything is
+//! allocated, and MAT decompression is bounded.
 //!
 //! # Example
 //!

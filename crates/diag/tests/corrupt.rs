@@ -428,7 +428,7 @@ fn wav_declared_data_size_beyond_the_file_is_refused() {
     // a data chunk declaring 4 GB over 100 bytes (the sample iterator's size hint
     // came from this declaration)
     let e = wav_err(&wav(1, 1, 8000, 16, 2, &[0u8; 100], Some(0xffff_fff0)), "size.wav");
-    assert_all(&e, &["size.wav", "data chunk size 4294967280 bytes", "100 present"]);
+    assert_all(&e, &["size.wav", "data size 4294967280 bytes", "100 present"]);
     // another chunk declaring more than the file
     let mut b = wav(1, 1, 8000, 16, 2, &[0u8; 4], None);
     b[16..20].copy_from_slice(&u32::MAX.to_le_bytes());
@@ -620,6 +620,7 @@ fn error_messages_of_many_corrupted_files_stay_short() {
             }
         }
     }
+    eprintln!("accepted / refused per kind: {counts:?}");
     // each kind produced refusals (the corruptions did reach the readers)
     for kind in ["mat", "npy", "csv", "wav", "f64"] {
         assert!(counts[kind][1] > 1000, "{kind}: {:?}", counts[kind]);

@@ -384,7 +384,10 @@ pub fn parse_wav(b: &[u8], channel: usize, path: &Path, limits: &Limits) -> Resu
                 return Err(bad("`data` chunk before the `fmt ` chunk".into()));
             }
             if size > avail {
-                return Err(ferr(path, format!("truncated WAV data: data chunk size {size} bytes, {avail} present")));
+                return Err(ferr(
+                    path,
+                    format!("truncated WAV data: data size {size} bytes declared by the data chunk, {avail} present"),
+                ));
             }
             break &b[start..start + size];
         }
