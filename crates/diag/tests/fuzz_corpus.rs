@@ -82,3 +82,24 @@ fn valid_seeds_are_read() {
         assert!(diag::io::read_signal_bytes("f64", &data[i + 1..], None).is_ok(), "{}", p.display());
     }
 }
+
+#[test]
+fn regressions_are_refused_naming_the_field() {
+    // inputs that aborted, panicked or printed megabytes before the readers were bounded
+    let dir = fuzz_dir().join("regressions");
+    for (file, kind, parts) in [
+        ("mat/struct-dims-51e9-abort.mat", "mat", &["struct `bearing`", "dims 2147483647x24"][..]),
+        ("mat/corrupt-zlib-24MB-message.mat", "mat", &["corrupt compressed element at byte 128"][..]),
+        ("npy/shape-2pow61-overflow.npy", "npy", &["shape (2305843009213693952,)"][..]),
+        ("wav/data-size-4GB.wav", "wav", &["data size 4294967280 bytes"][..]),
+    ] {
+        let data = std::fs::read(dir.join(file)).unwrap();
+        let e = match diag::io::read_signal_bytes(kind, &data, None) {
+            Ok(_) => panic!("{file} accepted"),
+            Err(e) => e.to_string(),
+        };
+        for p in parts {
+            assert!(e.contains(p) && e.len() <= readers::MAX_MESSAGE, "{file}: {e}");
+        }
+    }
+}
