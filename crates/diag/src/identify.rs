@@ -83,9 +83,11 @@
 //! those wide enough to carry the lines searched (bandwidth >= `2 (H f_max + f_mod)`,
 //! `H` harmonics: an envelope line at `f` needs two spectral components `f` apart inside
 //! the band; the factor 2 leaves room for the filter edges and the resonance's width).
-//! When that band shows no fault, the next best kurtogram cells (non-overlapping) and a
-//! few fixed octave bands are tried, and the best-scored present family among them is
-//! kept; the band used is reported with its source.
+//! The next best kurtogram cells (non-overlapping) and a few fixed octave bands are
+//! tried too (their line threshold divided by their number). When the kurtogram's band
+//! shows no fault, the best-scored band that does is used; the band used is reported
+//! with its source. A fault family present in another band but not in the one used is
+//! reported in [`Diagnosis::also_present`] (two defects may ring different resonances).
 
 use crate::envelope::{Band, Demodulator, EnvelopeKind, cepstrum_prewhiten};
 use crate::error::{DiagError, Result, check_fs, check_signal};
@@ -259,8 +261,12 @@ pub struct Diagnosis {
     pub peaks: Vec<Peak>,
     /// Number of bands evaluated.
     pub bands_tried: usize,
-    /// Why the verdict is inconclusive, or which family could not be resolved.
+    /// Why the verdict is inconclusive, which family could not be resolved, which was
+    /// found in another band.
     pub notes: Vec<String>,
+    /// Fault families present in another of the bands tried but not in the one used
+    /// (a second defect may ring another resonance), with the band and score.
+    pub also_present: Vec<BandFamily>,
     /// The squared-envelope spectrum of the band used (Hann window).
     #[serde(skip)]
     pub envelope_spectrum: Spectrum,
@@ -269,7 +275,23 @@ pub struct Diagnosis {
     pub kurtogram: Option<Kurtogram>,
 }
 
+/// A fault family found in a band other than the one the diagnosis used.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct BandFamily {
+    /// The family.
+    pub family: Family,
+    /// The band it is present in (Hz).
+    pub band: Band,
+    /// Its score there.
+    pub score: f64,
+}
+
 impl Diagnosis {
+    /// Whether `f` is present, in the band used or in another band tried.
+    pub fn has(&self, f: Family) -> bool {
+        self.family(f).is_some_and(|e| e.present) || self.also_present.iter().any(|a| a.family == f)
+    }
+
     /// Evidence of one family.
     pub fn family(&self, f: Family) -> Option<&FamilyEvidence> {
         self.families.iter().find(|e| e.family == f)
@@ -713,6 +735,7 @@ pub fn identify(
             peaks,
             bands_tried: tried,
             notes: r.notes,
+            also_present: Vec::new(),
             envelope_spectrum: r.spectrum,
             kurtogram: map,
         }
@@ -738,7 +761,7 @@ pub fn identify(
     let ranked = k.ranked(bmin);
     let first = ranked.first().map(|c| c.band()).unwrap_or(Band::new(0.0, half));
     let r0 = evaluate(&mut d, first, &ff, opts, opts.p_line)?;
-    if r0.verdict != Verdict::Healthy || !opts.fallback {
+    if r0.verdict == Verdict::Inconclusive || !opts.fallback {
         return Ok(finish(r0, BandSource::Kurtogram, Some(k), 1));
     }
     // fallback candidates: the next non-overlapping kurtogram cells, then octave bands
@@ -761,18 +784,53 @@ pub fn identify(
         hi /= 2.0;
     }
     let p_fb = opts.p_line / cands.len().max(1) as f64;
-    let mut best: Option<BandResult> = None;
-    for b in &cands {
-        let r = evaluate(&mut d, *b, &ff, opts, p_fb)?;
-        if r.verdict != Verdict::Healthy && best.as_ref().is_none_or(|x| r.score > x.score) {
-            best = Some(r);
+    let results: Vec<BandResult> =
+        cands.iter().map(|b| evaluate(&mut d, *b, &ff, opts, p_fb)).collect::<Result<_>>()?;
+    let tried = 1 + cands.len();
+    // the kurtogram's band when it shows a fault, else the best-scored fallback band
+    // that does; the other bands can still show a second fault the main band misses
+    // (two defects ring different resonances)
+    let (main, source, others): (BandResult, BandSource, Vec<BandResult>) = if r0.verdict != Verdict::Healthy {
+        (r0, BandSource::Kurtogram, results)
+    } else {
+        let best = results
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| r.verdict != Verdict::Healthy && r.verdict != Verdict::Inconclusive)
+            .max_by(|a, b| a.1.score.total_cmp(&b.1.score))
+            .map(|(i, _)| i);
+        match best {
+            Some(i) => {
+                let mut results = results;
+                let main = results.remove(i);
+                results.push(r0);
+                (main, BandSource::Fallback, results)
+            }
+            None => (r0, BandSource::Kurtogram, Vec::new()),
+        }
+    };
+    let mut also: Vec<BandFamily> = Vec::new();
+    for r in &others {
+        for e in r.families[..3].iter().filter(|e| e.present) {
+            if main.families.iter().any(|m| m.family == e.family && m.present) {
+                continue;
+            }
+            match also.iter_mut().find(|a| a.family == e.family) {
+                Some(a) if a.score >= e.score => {}
+                Some(a) => *a = BandFamily { family: e.family, band: r.band, score: e.score },
+                None => also.push(BandFamily { family: e.family, band: r.band, score: e.score }),
+            }
         }
     }
-    let tried = 1 + cands.len();
-    Ok(match best {
-        Some(r) => finish(r, BandSource::Fallback, Some(k), tried),
-        None => finish(r0, BandSource::Kurtogram, Some(k), tried),
-    })
+    let mut diag = finish(main, source, Some(k), tried);
+    for a in &also {
+        diag.notes.push(format!(
+            "{:?} family also present in the band {:.0}-{:.0} Hz (score {:.1})",
+            a.family, a.band.lo_hz, a.band.hi_hz, a.score
+        ));
+    }
+    diag.also_present = also;
+    Ok(diag)
 }
 
 #[cfg(test)]

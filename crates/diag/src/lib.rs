@@ -69,6 +69,8 @@ pub mod synth;
 
 pub use envelope::{Band, Demodulator, EnvelopeKind, analytic_signal, cepstrum_prewhiten, envelope, envelope_spectrum};
 pub use error::{DiagError, Result};
-pub use identify::{BandSource, Diagnosis, Family, FamilyEvidence, IdentifyOptions, MatchedLine, Verdict, identify};
+pub use identify::{
+    BandFamily, BandSource, Diagnosis, Family, FamilyEvidence, IdentifyOptions, MatchedLine, Verdict, identify,
+};
 pub use kurtogram::{Kurtogram, KurtogramCell, KurtogramOptions, fast_kurtogram, spectral_kurtosis};
 pub use spectrum::{Peak, Spectrum, SpectrumKind, WelchOptions, Window, amplitude_spectrum, welch};

@@ -44,7 +44,7 @@ fn diagnose(file: &str, duration: f64, measured: bool, prefixes: &[f64]) -> Vec<
 }
 
 fn present(d: &diag::Diagnosis, f: Family) -> bool {
-    d.family(f).is_some_and(|e| e.present)
+    d.has(f)
 }
 
 #[test]

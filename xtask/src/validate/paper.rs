@@ -127,9 +127,8 @@ fn diagnosis_ok(d: &diag::Diagnosis, expected: &[Verdict]) -> bool {
     };
     let wanted: Vec<Family> = expected.iter().filter_map(fam).collect();
     let verdict_ok = if expected.len() == 1 { d.verdict == expected[0] } else { expected.contains(&d.verdict) };
-    let families_ok = [Family::OuterRace, Family::InnerRace, Family::Ball]
-        .iter()
-        .all(|f| d.family(*f).is_some_and(|e| e.present) == wanted.contains(f));
+    let families_ok =
+        [Family::OuterRace, Family::InnerRace, Family::Ball].iter().all(|f| d.has(*f) == wanted.contains(f));
     verdict_ok && families_ok
 }
 
@@ -256,8 +255,13 @@ pub fn rows(ctx: &Ctx) -> Result<Vec<Row>> {
             // 0.5 s on both families are found. That row asks for the right verdict and
             // no family outside the case, and says so.
             let limit = run.variant.measured && run.expected.len() > 1 && dur < 0.5;
-            let present: Vec<String> =
+            let mut present: Vec<String> =
                 d.families.iter().filter(|f| f.present).map(|f| format!("{:?} ({:.3e})", f.family, f.score)).collect();
+            present.extend(
+                d.also_present.iter().map(|a| {
+                    format!("{:?} ({:.3e}, band {:.0}-{:.0} Hz)", a.family, a.score, a.band.lo_hz, a.band.hi_hz)
+                }),
+            );
             rows.push(Row::check(
                 format!("{} [{}, {dur} s]: envelope diagnosis of the nose y acceleration", run.name, run.variant.tag),
                 format!(

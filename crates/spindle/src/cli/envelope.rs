@@ -153,6 +153,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             out["verdict"] = json!(d.verdict);
             out["families"] = json!(d.families);
             out["notes"] = json!(d.notes);
+            out["also_present"] = json!(d.also_present);
             if args.kurtogram_map {
                 out["kurtogram"] = json!(d.kurtogram);
             }
