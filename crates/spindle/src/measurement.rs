@@ -71,7 +71,7 @@ impl NoiseSpec {
             return Err(format!("{field}.snr_db = {s} must lie in [-40, 200] dB"));
         }
         if let Some(d) = self.acc_density
-            && !(d.is_finite() && d >= 0.0 && d <= 1e3)
+            && !(d.is_finite() && (0.0..=1e3).contains(&d))
         {
             return Err(format!("{field}.acc_density = {d} must lie in [0, 1e3] (m/s^2)/sqrt(Hz)"));
         }

@@ -154,7 +154,6 @@ pub fn run(ctx: &mut Ctx) -> ExitCode {
         table.push_str(&row_line(g, r));
     }
     print!("{table}\n{totals}\n");
-    let report = report;
     let path = ctx.out_dir.join("report.md");
     if let Err(e) = std::fs::write(&path, &report) {
         eprintln!("cannot write {}: {e}", path.display());

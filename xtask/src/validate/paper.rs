@@ -15,7 +15,10 @@ use super::{Ctx, Row};
 use crate::plot::{Figure, Series, line_plot};
 
 /// (case file, expected verdict, short name)
-const CASES: &[(&str, &[Verdict], &str)] = &[
+type Case = (&'static str, &'static [Verdict], &'static str);
+
+/// The paper's six cases.
+const CASES: &[Case] = &[
     ("healthy.toml", &[Verdict::Healthy], "healthy"),
     ("outer-1mm.toml", &[Verdict::OuterRace], "outer"),
     ("inner-1mm.toml", &[Verdict::InnerRace], "inner"),
@@ -56,8 +59,7 @@ fn plan(ctx: &Ctx) -> (Vec<Variant>, f64) {
 fn run_all(ctx: &Ctx) -> Result<Vec<Run>> {
     let cat = Catalogue::builtin();
     let (variants, duration) = plan(ctx);
-    let jobs: Vec<(&(&str, &[Verdict], &str), Variant)> =
-        variants.iter().flat_map(|v| CASES.iter().map(move |c| (c, *v))).collect();
+    let jobs: Vec<(&Case, Variant)> = variants.iter().flat_map(|v| CASES.iter().map(move |c| (c, *v))).collect();
     // the runs are independent and each one is sequential: a shared queue, one worker
     // per core (results are bit-identical whatever the order)
     let next = std::sync::atomic::AtomicUsize::new(0);
