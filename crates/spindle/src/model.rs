@@ -488,6 +488,12 @@ impl ModelSpec {
         fn nonneg(field: &str, v: f64) -> Result<(), String> {
             if v.is_finite() && v >= 0.0 { Ok(()) } else { Err(format!("{field} = {v} must be finite and >= 0")) }
         }
+        // Physical ranges of a spindle's lumped parts, generous by orders of magnitude
+        // (a tool, chuck or pulley is well under 1 m and 1000 kg): beyond them a value is
+        // a unit mistake, and the element matrices would overflow or swamp the rest.
+        fn at_most(field: &str, v: f64, max: f64, unit: &str) -> Result<(), String> {
+            if v <= max { Ok(()) } else { Err(format!("{field} = {v:e} is above {max:e} {unit}: check the unit")) }
+        }
         if !(self.speed_rpm.is_finite()) {
             return Err(format!("speed_rpm = {} must be finite", self.speed_rpm));
         }
@@ -596,14 +602,21 @@ impl ModelSpec {
             match (d.mass, d.od) {
                 (Some(m), None) => {
                     pos(&format!("{f}.mass"), m)?;
-                    nonneg(&format!("{f}.diametral_inertia"), d.diametral_inertia.unwrap_or(0.0))?;
-                    nonneg(&format!("{f}.polar_inertia"), d.polar_inertia.unwrap_or(0.0))?;
+                    at_most(&format!("{f}.mass"), m, 1e5, "kg")?;
+                    for (name, v) in [("diametral_inertia", d.diametral_inertia), ("polar_inertia", d.polar_inertia)] {
+                        nonneg(&format!("{f}.{name}"), v.unwrap_or(0.0))?;
+                        at_most(&format!("{f}.{name}"), v.unwrap_or(0.0), 1e5, "kg m^2")?;
+                    }
                     if d.thickness.is_some() || d.id.is_some() || d.material.is_some() {
                         return Err(format!("{f}: give either mass/inertias or od/id/thickness/material, not both"));
                     }
                 }
                 (None, Some(od)) => {
                     pos(&format!("{f}.od"), od)?;
+                    at_most(&format!("{f}.od"), od, 10.0, "m")?;
+                    if let Some(t) = d.thickness {
+                        at_most(&format!("{f}.thickness"), t, 10.0, "m")?;
+                    }
                     let id = d.id.unwrap_or(0.0);
                     nonneg(&format!("{f}.id"), id)?;
                     if id >= od {

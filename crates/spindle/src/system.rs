@@ -477,6 +477,19 @@ impl SpindleSystem {
     /// one iteration, which keeps the Hertzian contacts from being overshot from the
     /// unloaded start). Leaves every bearing coupling at its tangent at the solution.
     pub fn solve_static(&mut self, omega: f64) -> Result<StaticState> {
+        // Jones bearings carry load only where something loads them: without any preload
+        // (and the model has no other static load) they sit at zero-load contact with no
+        // stiffness, and the "equilibrium" is a shaft held by nothing
+        if !self.all_linear()
+            && self.bearings.iter().all(|b| b.offset == 0.0)
+            && self.sleeves.iter().all(|s| s.force_x == 0.0)
+            && self.static_load().iter().all(|f| *f == 0.0)
+        {
+            bail!(
+                "no bearing is preloaded (bearings in no bearing_sets entry, or zero preload): unloaded Jones bearings \
+                 have no stiffness; give bearing_sets[].preload"
+            );
+        }
         let n = self.n_dof();
         let f_ext = self.static_load();
         let op = OperatingPoint { shaft_speed: omega, cage_angle: 0.0, shaft_angle: 0.0 };

@@ -194,6 +194,9 @@ fn implausible_models_name_the_field() {
         ("rho", "density = 7850.0", "density = 1e9", "materials.steel.density = 1e9"),
         ("pre", "offset = 10e-6", "offset = 0.01", "bearing_sets[0].preload.offset = 0.01"),
         ("sets", "[[bearing_sets]]\nname = \"front pair\"", "[[bearing_sets_removed]]\nname = \"x\"", "unknown field"),
+        // a lumped part far beyond any spindle's: a unit mistake, named before the build
+        ("disk", "thickness = 0.017", "thickness = 1e300", "disks[0].thickness = 1e300 is above 1e1 m"),
+        ("mass", "mass = 0.13", "mass = 1e12", "mass = 1e12 is above 1e5 kg"),
     ] {
         let m = reference_with(&d, &format!("{name}.toml"), from, to);
         refused(&["modal", &m], needle, 10.0);
