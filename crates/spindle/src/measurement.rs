@@ -15,10 +15,12 @@
 //! elements do not roll perfectly, so the intervals between ball passages fluctuate
 //! randomly by about 1-2 % and the mean cage speed may fall short of the kinematic one.
 //! Here the cage of every Jones bearing turns at `w_c (1 - mean) (1 + eps_j)` during
-//! its `j`-th ball-passage interval (of nominal length `1 / BPFO`), with `eps_j`
-//! independent and normal of standard deviation `jitter`: each passage interval is
-//! jittered by `jitter` (relative), and the cage's phase wanders as a random walk, as
-//! it does in a real bearing. The cage angle is a continuous, piecewise-linear function
+//! the `j`-th interval of one nominal ball-passage period (`1 / BPFO`), with `eps_j`
+//! independent and normal of standard deviation `jitter`, and the cage's phase wanders
+//! as a random walk, as it does in a real bearing. The interval between two ball
+//! passages over a point of the race straddles two such periods (fractions `u` and
+//! `1 - u`, `u` uniform as the phase wanders), so it varies by
+//! `jitter sqrt(E[u^2 + (1-u)^2]) = jitter sqrt(2/3) = 0.82 jitter` (relative). The cage angle is a continuous, piecewise-linear function
 //! of time, evaluated in O(1) and without allocation on the integrator's hot path.
 //!
 //! Both are seeded (SplitMix64, [`diag::synth::SplitMix64`]) and reproducible; without
@@ -47,8 +49,9 @@ pub struct NoiseSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SlipSpec {
-    /// Standard deviation of the relative fluctuation of each ball-passage interval
-    /// (fraction; 0.01-0.02 is typical).
+    /// Standard deviation of the relative fluctuation of the cage speed over each
+    /// nominal ball-passage period (fraction); the passage intervals then vary by
+    /// `0.82 jitter` (see the module doc). 0.01-0.02 is typical.
     #[serde(default)]
     pub jitter: f64,
     /// Mean relative cage-speed deficit (fraction; 0 = kinematic speed).
@@ -217,9 +220,10 @@ mod tests {
         // mean interval: nominal / (1 - mean slip), to the sampling of 1 us over ~3000 intervals
         let nominal = 1.0 / (w * z as f64 / (2.0 * std::f64::consts::PI));
         assert!((mean / (nominal / 0.99) - 1.0).abs() < 1e-3, "{mean} {nominal}");
-        // relative spread: jitter (sampling error of an sd over ~3000 draws: ~1.3 %;
+        // relative spread: sqrt(2/3) jitter, each passage interval straddling two
+        // periods of independent speeds (sampling error of an sd over ~3000 draws: ~1.3 %;
         // the passage detection's 1 us quantisation adds ~0.02 % of the interval)
-        assert!((sd / mean / 0.015 - 1.0).abs() < 0.06, "{}", sd / mean);
+        assert!((sd / mean / (0.015 * (2.0f64 / 3.0).sqrt()) - 1.0).abs() < 0.06, "{}", sd / mean);
     }
 
     #[test]

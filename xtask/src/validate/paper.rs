@@ -31,7 +31,8 @@ const CASES: &[Case] = &[
 /// an accelerometer noise floor of 1e-3 (m/s^2)/sqrt(Hz) (about 100 ug/sqrt(Hz), a
 /// general-purpose IEPE accelerometer with its conditioning: 0.16 m/s^2 RMS at the
 /// 50 kHz output rate, against 0.02 m/s^2 of the healthy and ~10 m/s^2 of the defective
-/// spindles' nose acceleration), and 1.5 % cage-slip jitter with a 1 % mean slip.
+/// spindles' nose acceleration), and a 1.5 % cage-speed jitter per ball-passage period (1.2 % on the passage
+/// intervals) with a 1 % mean slip.
 #[derive(Clone, Copy, PartialEq)]
 struct Variant {
     tag: &'static str,
