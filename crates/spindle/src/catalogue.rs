@@ -50,12 +50,13 @@ pub struct BearingEntry {
     pub limiting_speed_rpm: Option<f64>,
 }
 
-/// Speed factor `n d_m` (rpm x mm) above which no angular-contact ball bearing runs:
-/// 3.0e6 mm/min, the top of the catalogues for hybrid (ceramic-ball) spindle bearings
-/// with oil-air lubrication (steel-ball, grease-lubricated ones stop near 1.0e6). The
-/// default limiting speed of an entry without `limiting_speed_rpm`: 46 000 rpm for the
-/// B7010C (d_m = 65 mm), 61 000 rpm for the B7007C.
-pub const DEFAULT_SPEED_FACTOR_MM_RPM: f64 = 3.0e6;
+/// Default speed factor `n d_m` (rpm x mm) of an entry without `limiting_speed_rpm`:
+/// the bearing model's own ([`bearing_jones::LIMITING_SPEED_FACTOR`], 2.0e6 mm/min:
+/// 30 800 rpm for the B7010C, d_m = 65 mm; 40 800 rpm for the B7007C). One definition
+/// for every verb: the analyses refuse speeds above
+/// [`bearing_jones::MAX_SPEED_MULTIPLE`] times the limiting speed, as `spindle bearing`
+/// does.
+pub const DEFAULT_SPEED_FACTOR_MM_RPM: f64 = bearing_jones::LIMITING_SPEED_FACTOR;
 
 impl BearingEntry {
     /// The Jones-model description of this entry; an entry lacking groove conformities

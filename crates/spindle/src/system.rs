@@ -369,11 +369,12 @@ impl SpindleSystem {
         if let Some(b) = self
             .bearings
             .iter()
-            .filter(|b| rpm.abs() > b.limiting_speed_rpm)
+            .filter(|b| rpm.abs() > bearing_jones::MAX_SPEED_MULTIPLE * b.limiting_speed_rpm)
             .min_by(|a, b| a.limiting_speed_rpm.total_cmp(&b.limiting_speed_rpm))
         {
             bail!(
-                "{field} = {rpm} rpm is above the limiting speed of bearing `{}` ({}: {:.0} rpm, catalogue `limiting_speed_rpm`)",
+                "{field} = {rpm} rpm is above {} times the limiting speed of bearing `{}` ({}: {:.0} rpm, catalogue `limiting_speed_rpm`), beyond the bearing model's range",
+                bearing_jones::MAX_SPEED_MULTIPLE,
                 b.name,
                 b.type_name,
                 b.limiting_speed_rpm

@@ -285,7 +285,7 @@ fn impossible_simulations_are_refused() {
     let fast = case_with(&d, "fast.toml", "");
     let text = std::fs::read_to_string(&fast).unwrap().replace("speed_rpm = 1000.0", "speed_rpm = 1e6");
     std::fs::write(&fast, text).unwrap();
-    refused(&["simulate", &fast, "--out", &out], "speed_rpm = 1000000 rpm is above the limiting speed", 10.0);
+    refused(&["simulate", &fast, "--out", &out], "speed_rpm = 1000000 rpm is above 2 times the limiting speed", 10.0);
     // nothing was written by any refused run
     assert!(!Path::new(&out).exists());
 }
