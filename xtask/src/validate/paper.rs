@@ -384,7 +384,7 @@ pub fn rows(ctx: &Ctx) -> Result<Vec<Row>> {
                  the band the diagnosis chose; amplitude relative to the strongest line below 700 Hz). The \
                  printed 152/198 Hz are not reproduced by Table 1's own data; the simulation sits on Table 1.\n\n\
                  | line | case | paper (Hz) | Table 1 (Hz) | simulation (Hz) | relative amplitude |\n\
-                 |---|---|---|---|---|---|\n{}\n\
+                 |---|---|---|---|---|---|\n{}\n\n\
                  The front bearing's radial stiffness: the paper's Fig. 10 spans 1.05-1.25e8 N/m. With Jones' \
                  model and the 10 um per bearing reading of the preload, B1 is about 2.7 times stiffer \
                  (the rows above, and ARCHITECTURE.md, 'Known deviations'); a lone B7010C reaches 1.15e8 N/m \
