@@ -1,4 +1,6 @@
 //! Reader tests: small files built here, plus the measured MAT file.
+mod common;
+use common::*;
 use diag::DiagError;
 use diag::io::*;
 use std::path::{Path, PathBuf};
@@ -11,51 +13,6 @@ fn tmp(name: &str) -> PathBuf {
 
 fn err_text<T: std::fmt::Debug>(r: Result<T, DiagError>) -> String {
     r.unwrap_err().to_string()
-}
-
-// ---- a tiny MAT v5 writer ----
-
-fn el(ty: u32, payload: &[u8]) -> Vec<u8> {
-    let mut v = Vec::new();
-    v.extend(ty.to_le_bytes());
-    v.extend((payload.len() as u32).to_le_bytes());
-    v.extend(payload);
-    while v.len() % 8 != 0 {
-        v.push(0);
-    }
-    v
-}
-
-/// miMATRIX of class `class` (6 double, 7 single, 10 int16, 2 struct), with the data
-/// sub-elements already encoded in `body`.
-fn matrix(name: &str, class: u8, dims: &[i32], body: &[u8]) -> Vec<u8> {
-    let mut p = Vec::new();
-    p.extend(el(6, &[&(class as u32).to_le_bytes()[..], &0u32.to_le_bytes()[..]].concat()));
-    p.extend(el(5, &dims.iter().flat_map(|d| d.to_le_bytes()).collect::<Vec<u8>>()));
-    p.extend(el(1, name.as_bytes()));
-    p.extend(body);
-    el(14, &p)
-}
-
-fn doubles(name: &str, x: &[f64]) -> Vec<u8> {
-    matrix(name, 6, &[x.len() as i32, 1], &el(9, &x.iter().flat_map(|v| v.to_le_bytes()).collect::<Vec<u8>>()))
-}
-
-fn compressed(e: &[u8]) -> Vec<u8> {
-    let z = miniz_oxide::deflate::compress_to_vec_zlib(e, 6);
-    let mut v = Vec::new();
-    v.extend(15u32.to_le_bytes());
-    v.extend((z.len() as u32).to_le_bytes());
-    v.extend(z);
-    v
-}
-
-fn header() -> Vec<u8> {
-    let mut h = format!("{:<116}", "MATLAB 5.0 MAT-file, Platform: test").into_bytes();
-    h.extend([0u8; 8]);
-    h.extend(0x0100u16.to_le_bytes());
-    h.extend(b"IM");
-    h
 }
 
 fn struct_bearing(gs: &[f64], sr: f64, rate: f64) -> Vec<u8> {
@@ -242,26 +199,6 @@ fn csv_columns_and_errors() {
     assert!(err_text(read_csv(&q, None)).contains("empty"));
     std::fs::write(&q, "x\n1\nNaN\n").unwrap();
     assert!(err_text(read_csv(&q, None)).contains("non-finite"));
-}
-
-fn npy(version: u8, descr: &str, shape: &str, data: &[u8]) -> Vec<u8> {
-    let mut h = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {shape}, }}");
-    let pre = if version == 1 { 10 } else { 12 };
-    while (pre + h.len() + 1) % 64 != 0 {
-        h.push(' ');
-    }
-    h.push('\n');
-    let mut v = b"\x93NUMPY".to_vec();
-    v.push(version);
-    v.push(0);
-    if version == 1 {
-        v.extend((h.len() as u16).to_le_bytes());
-    } else {
-        v.extend((h.len() as u32).to_le_bytes());
-    }
-    v.extend(h.as_bytes());
-    v.extend(data);
-    v
 }
 
 #[test]

@@ -486,17 +486,7 @@ fn figures(
     )?;
     let es = diag::envelope_spectrum(acc, fs, band, EnvelopeKind::Envelope, Window::Hann)?;
     let f: Vec<f64> = (0..es.values.len()).map(|k| es.frequency(k)).collect();
-    let mut markers = vec![(ff.shaft, "fr".to_string())];
-    if name.contains("outer") {
-        markers.extend((1..=3).map(|k| (k as f64 * ff.bpfo, format!("{k}fo"))));
-    }
-    if name.contains("inner") {
-        markers.extend([
-            (ff.bpfi, "fi".to_string()),
-            (ff.bpfi - 2.0 * ff.shaft, "fi-2fr".into()),
-            (ff.bpfi + 2.0 * ff.shaft, "fi+2fr".into()),
-        ]);
-    }
+    let markers = paper_markers(name, ff);
     line_plot(
         &ctx.out_dir.join(format!("paper_{name}_envelope.png")),
         &Figure {
@@ -522,13 +512,7 @@ fn measured_figures(ctx: &Ctx, run: &Run, t: &[f64], acc: &[f64], d: &diag::Diag
     let es = &d.envelope_spectrum;
     let f: Vec<f64> = (0..es.values.len()).map(|k| es.frequency(k)).collect();
     let ff = &d.fault_frequencies;
-    let mut markers = vec![(ff.shaft, "fr".to_string())];
-    if run.name.contains("outer") {
-        markers.extend((1..=3).map(|k| (k as f64 * ff.bpfo, format!("{k}fo"))));
-    }
-    if run.name.contains("inner") {
-        markers.extend([(ff.bpfi, "fi".to_string()), (2.0 * ff.bpfi, "2fi".to_string())]);
-    }
+    let markers = paper_markers(run.name, ff);
     line_plot(
         &ctx.out_dir.join(format!("paper_{}_measured_envelope.png", run.name)),
         &Figure {
@@ -584,4 +568,21 @@ fn orbit(ctx: &Ctx, r: &Response) -> Result<()> {
             x_range: None,
         },
     )
+}
+
+/// The lines the paper names for a case, as figure markers: fr, and fo, 2fo, 3fo for an
+/// outer-race defect, fi and fi +- 2fr for an inner-race one.
+fn paper_markers(case: &str, ff: &bearing_kinematics::FaultFrequencies) -> Vec<(f64, String)> {
+    let mut markers = vec![(ff.shaft, "fr".to_string())];
+    if case.contains("outer") {
+        markers.extend((1..=3).map(|k| (k as f64 * ff.bpfo, format!("{k}fo"))));
+    }
+    if case.contains("inner") {
+        markers.extend([
+            (ff.bpfi, "fi".to_string()),
+            (ff.bpfi - 2.0 * ff.shaft, "fi-2fr".into()),
+            (ff.bpfi + 2.0 * ff.shaft, "fi+2fr".into()),
+        ]);
+    }
+    markers
 }
