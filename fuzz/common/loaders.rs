@@ -3,7 +3,7 @@
 #![allow(dead_code)]
 
 use spindle_dynamics::catalogue::Catalogue;
-use spindle_dynamics::model::ModelSpec;
+use spindle_dynamics::model::Model;
 use spindle_dynamics::simulate::CaseSpec;
 use spindle_dynamics::system::SpindleSystem;
 
@@ -14,7 +14,8 @@ pub const MAX_BUILD_ELEMENTS: f64 = 2000.0;
 /// Model TOML: parse and validate; build the FE system of small valid models.
 pub fn model(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else { return };
-    let Ok(spec) = ModelSpec::parse(text, "fuzz") else { return };
+    let Ok(model) = Model::parse(text, "fuzz") else { return };
+    let spec = &model.spec;
     let elements: f64 = (0..spec.beams.len())
         .map(|i| {
             let (a, b) = spec.beam_extent(i);
@@ -24,7 +25,7 @@ pub fn model(data: &[u8]) {
         })
         .sum();
     if elements.is_finite() && elements <= MAX_BUILD_ELEMENTS && spec.bearings.len() <= 16 {
-        let _ = SpindleSystem::build(&spec, &Catalogue::builtin(), &[]);
+        let _ = SpindleSystem::build(&model, &Catalogue::builtin(), &[]);
     }
 }
 

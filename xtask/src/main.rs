@@ -6,7 +6,6 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-mod plot;
 mod validate;
 
 fn project_root() -> PathBuf {

@@ -61,9 +61,9 @@ pub const DEFAULT_SPEED_FACTOR_MM_RPM: f64 = bearing_jones::LIMITING_SPEED_FACTO
 impl BearingEntry {
     /// The Jones-model description of this entry; an entry lacking groove conformities
     /// or materials (a kinematics-only entry) gives an error naming the missing field.
-    pub fn jones_type(&self) -> anyhow::Result<bearing_jones::BearingType> {
+    pub fn jones_type(&self) -> crate::error::Result<bearing_jones::BearingType> {
         let missing = |field: &str| {
-            anyhow::anyhow!(
+            crate::error::input!(
                 "bearing `{}` has no `{field}` in the catalogue: the Jones model needs it (kinematics-only entry)",
                 self.name
             )
@@ -125,14 +125,14 @@ impl Catalogue {
     }
 
     /// Parses a catalogue file's text; `origin` names it in errors.
-    pub fn parse(text: &str, origin: &str) -> anyhow::Result<Catalogue> {
-        let f: File = toml::from_str(text).map_err(|e| anyhow::anyhow!("{origin}: {e}"))?;
+    pub fn parse(text: &str, origin: &str) -> crate::error::Result<Catalogue> {
+        let f: File = toml::from_str(text).map_err(|e| crate::error::input!("{origin}: {e}"))?;
         for b in &f.bearing {
-            b.kinematics().validate().map_err(|e| anyhow::anyhow!("{origin}: bearing `{}`: {e}", b.name))?;
+            b.kinematics().validate().map_err(|e| crate::error::input!("{origin}: bearing `{}`: {e}", b.name))?;
             if let Some(n) = b.limiting_speed_rpm
                 && !(n.is_finite() && n > 0.0)
             {
-                anyhow::bail!("{origin}: bearing `{}`: limiting_speed_rpm = {n} must be finite and > 0", b.name);
+                crate::error::bail!("{origin}: bearing `{}`: limiting_speed_rpm = {n} must be finite and > 0", b.name);
             }
         }
         Ok(Catalogue { entries: f.bearing })
@@ -147,10 +147,10 @@ impl Catalogue {
     }
 
     /// The entry called `name`, or an error listing the known names.
-    pub fn get(&self, name: &str) -> anyhow::Result<&BearingEntry> {
+    pub fn get(&self, name: &str) -> crate::error::Result<&BearingEntry> {
         self.entries.iter().find(|e| e.name == name).ok_or_else(|| {
             let names: Vec<&str> = self.entries.iter().map(|e| e.name.as_str()).collect();
-            anyhow::anyhow!("unknown bearing `{name}`; the catalogue has: {}", names.join(", "))
+            crate::error::input!("unknown bearing `{name}`; the catalogue has: {}", names.join(", "))
         })
     }
 

@@ -7,7 +7,7 @@
 //! elements over the whole segment, shared between its intervals by length). Every
 //! element lies inside one segment, so it has one section.
 
-use crate::model::{BeamSpec, DEFAULT_MAX_ELEMENT_LENGTH, ModelSpec, POSITION_TOL};
+use crate::model::{BeamSpec, DEFAULT_MAX_ELEMENT_LENGTH, POSITION_TOL};
 
 /// The mesh of one beam.
 #[derive(Debug, Clone, PartialEq)]
@@ -27,7 +27,7 @@ impl BeamMesh {
 
     /// Number of elements.
     pub fn n_elements(&self) -> usize {
-        self.x.len() - 1
+        self.x.len().saturating_sub(1)
     }
 }
 
@@ -58,24 +58,26 @@ pub fn beam_node_estimate(spec: &BeamSpec) -> f64 {
         .sum::<f64>()
 }
 
-/// Meshes beam `beam` of `model`, with nodes at `points` (m) in addition to the
-/// segment ends. Points must lie on the beam (checked by the model's validation).
-pub fn mesh_beam(model: &ModelSpec, beam: usize, points: &[f64]) -> BeamMesh {
-    let spec = &model.beams[beam];
+/// Meshes a beam with nodes at `points` (m) in addition to the segment ends. The
+/// segments must be contiguous and the points on the beam (as a resolved
+/// [`crate::model::Model`] guarantees); a point off the beam is ignored.
+pub fn mesh_beam(spec: &BeamSpec, points: &[f64]) -> BeamMesh {
     let h = spec.max_element_length.unwrap_or(DEFAULT_MAX_ELEMENT_LENGTH);
     let mut key: Vec<f64> = spec.segments.iter().flat_map(|s| [s.x0, s.x1]).collect();
     key.extend_from_slice(points);
+    let (lo, hi) = match (spec.segments.first(), spec.segments.last()) {
+        (Some(a), Some(b)) => (a.x0, b.x1),
+        _ => return BeamMesh { x: Vec::new(), segment: Vec::new() },
+    };
+    key.retain(|x| *x >= lo - POSITION_TOL && *x <= hi + POSITION_TOL);
     let key = dedup_sorted(key);
     let mut x = vec![key[0]];
     let mut segment = Vec::new();
     for w in key.windows(2) {
         let (a, b) = (w[0], w[1]);
         let mid = 0.5 * (a + b);
-        let si = spec
-            .segments
-            .iter()
-            .position(|s| mid >= s.x0 - POSITION_TOL && mid <= s.x1 + POSITION_TOL)
-            .expect("validated segments are contiguous");
+        // the segment holding the interval: the first that ends after its midpoint
+        let si = spec.segments.partition_point(|s| s.x1 < mid).min(spec.segments.len() - 1);
         let seg = &spec.segments[si];
         let n = match seg.elements {
             Some(n_seg) => ((n_seg as f64) * (b - a) / (seg.x1 - seg.x0)).round().max(1.0) as usize,
@@ -93,10 +95,9 @@ pub fn mesh_beam(model: &ModelSpec, beam: usize, points: &[f64]) -> BeamMesh {
 mod tests {
     use super::*;
 
-    fn model(extra: &str) -> ModelSpec {
-        ModelSpec::parse(
-            &format!(
-                r#"
+    fn model(extra: &str) -> BeamSpec {
+        toml::from_str::<crate::model::ModelSpec>(&format!(
+            r#"
 [materials.steel]
 youngs_modulus = 210e9
 poisson_ratio = 0.3
@@ -107,16 +108,16 @@ max_element_length = 0.03
 segments = [ {{ x0 = 0.0, x1 = 0.1, od = 0.05, material = "steel" {extra} }},
              {{ x0 = 0.1, x1 = 0.2, od = 0.04, material = "steel" }} ]
 "#
-            ),
-            "m",
-        )
+        ))
         .unwrap()
+        .beams
+        .remove(0)
     }
 
     #[test]
     fn nodes_at_ends_and_points_with_max_length() {
         let m = model("");
-        let mesh = mesh_beam(&m, 0, &[0.05, 0.1 + 1e-12, 0.17]);
+        let mesh = mesh_beam(&m, &[0.05, 0.1 + 1e-12, 0.17]);
         // intervals: 0-0.05 (2 el), 0.05-0.1 (2), 0.1-0.17 (3), 0.17-0.2 (1)
         assert_eq!(mesh.n_elements(), 8);
         assert!(mesh.x.windows(2).all(|w| w[1] - w[0] <= 0.03 + 1e-12 && w[1] > w[0]));
@@ -131,7 +132,7 @@ segments = [ {{ x0 = 0.0, x1 = 0.1, od = 0.05, material = "steel" {extra} }},
     #[test]
     fn element_count_per_segment() {
         let m = model(", elements = 4");
-        let mesh = mesh_beam(&m, 0, &[0.05]);
+        let mesh = mesh_beam(&m, &[0.05]);
         assert_eq!(mesh.segment.iter().filter(|&&s| s == 0).count(), 4);
     }
 }

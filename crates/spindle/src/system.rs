@@ -1,4 +1,4 @@
-//! The spindle FE system: a validated [`ModelSpec`] meshed and assembled with fe-core,
+//! The spindle FE system: a resolved [`Model`] meshed and assembled with fe-core,
 //! its bearings (linear stand-ins or Jones models), preload mechanisms, static
 //! preloaded equilibrium and the linearised analyses (modes, Campbell, FRF).
 //!
@@ -15,18 +15,15 @@
 //! as a pair of opposite external forces on sleeve and housing (the spring is already
 //! compressed at assembly), pushing the outer rings against the balls.
 
-use anyhow::{Context, Result, anyhow, bail};
+use crate::error::{Context, Error, Result, bail, input, solve};
 use bearing_jones::{Bearing, BearingOutput, BearingState, OperatingPoint};
 use faer::Mat;
 use fe_core::analysis::{self, ComplexModes, Damping, RealModes};
-use fe_core::{BeamElement, Coupling5, Disk, Dof, FeModel, LinearSystem, Material, ShearCoefficient};
+use fe_core::{BeamElement, Coupling5, Disk, Dof, FeModel, LinearSystem};
 
 use crate::catalogue::Catalogue;
 use crate::mesh::{BeamMesh, mesh_beam};
-use crate::model::{
-    BearingModelKind, DEFAULT_SLEEVE_MASS, DEFAULT_SLEEVE_RADIAL_STIFFNESS, ModelSpec, Point, PreloadSpec, ShearName,
-    ShearSpec,
-};
+use crate::model::{BearingModel, DEFAULT_SLEEVE_MASS, DEFAULT_SLEEVE_RADIAL_STIFFNESS, Model, Point, PreloadSpec};
 
 /// Tilt stiffness of a preload sleeve's sliding fit (N m/rad): the radial fit
 /// stiffness spread over a 45 mm sleeve gives k L^2 / 12 = 1.7e5 N m/rad for 1e9 N/m;
@@ -94,7 +91,7 @@ pub struct StaticState {
 /// The assembled spindle.
 pub struct SpindleSystem {
     /// The model.
-    pub spec: ModelSpec,
+    pub model: Model,
     /// Mesh of each beam.
     pub meshes: Vec<BeamMesh>,
     /// First node of each beam.
@@ -109,209 +106,183 @@ pub struct SpindleSystem {
     states: Vec<Option<BearingState>>,
 }
 
-fn shear(spec: ShearSpec) -> ShearCoefficient {
-    match spec {
-        ShearSpec::Named(ShearName::Hutchinson) => ShearCoefficient::Hutchinson,
-        ShearSpec::Named(ShearName::Cowper) => ShearCoefficient::Cowper,
-        ShearSpec::Named(ShearName::None) => ShearCoefficient::None,
-        ShearSpec::Value(k) => ShearCoefficient::Value(k),
-    }
+/// Attachment points: the positions (m) of each beam that must be nodes, and the housing
+/// point of every spring-preloaded set's sleeve (the mean of its outer-ring positions,
+/// `None` on ground), in set order.
+struct Attachments {
+    per_beam: Vec<Vec<f64>>,
+    spring_sleeves: Vec<Option<Point>>,
 }
 
-impl SpindleSystem {
-    /// Meshes and assembles `spec`; `extra` are points that must be nodes (outputs).
-    pub fn build(spec: &ModelSpec, catalogue: &Catalogue, extra: &[Point]) -> Result<SpindleSystem> {
-        check_radial_support(spec)?;
-        let nb = spec.beams.len();
-        // --- attachment points per beam -------------------------------------------
-        let mut points: Vec<Vec<f64>> = vec![Vec::new(); nb];
-        let mut add = |p: &Point| points[p.beam].push(p.x);
-        let pp = |s: &str, f: &str| spec.parse_point(s, f).map_err(|e| anyhow!(e));
-        for (i, d) in spec.disks.iter().enumerate() {
-            add(&pp(&d.at, &format!("disks[{i}].at"))?);
-        }
-        for s in &spec.sleeves {
-            let b = spec.beam_index(&s.beam).expect("validated");
-            add(&Point { beam: b, x: s.x0 });
-            add(&Point { beam: b, x: s.x1 });
-        }
-        for (i, s) in spec.springs.iter().enumerate() {
-            add(&pp(&s.a, &format!("springs[{i}].a"))?);
-            if let Some(p) = spec.parse_end(&s.b, "").map_err(|e| anyhow!(e))? {
-                add(&p);
-            }
-        }
-        for b in &spec.bearings {
-            add(&pp(&b.shaft, "")?);
-            if let Some(p) = spec.parse_end(&b.housing, "").map_err(|e| anyhow!(e))? {
-                add(&p);
-            }
-        }
-        // spring-preload sleeves attach to the housing at the mean outer-ring position
-        let mut sleeve_points: Vec<Option<Point>> = Vec::new();
-        for set in &spec.bearing_sets {
-            if let PreloadSpec::Spring { .. } = set.preload {
-                let mut hx = Vec::new();
-                let mut beam = None;
-                for n in &set.bearings {
-                    let b = spec.bearings.iter().find(|b| &b.name == n).expect("validated");
-                    if let Some(p) = spec.parse_end(&b.housing, "").map_err(|e| anyhow!(e))? {
-                        beam = Some(p.beam);
-                        hx.push(p.x);
-                    }
-                }
-                let p = beam.map(|beam| Point { beam, x: hx.iter().sum::<f64>() / hx.len() as f64 });
-                if let Some(p) = &p {
-                    add(p);
-                }
-                sleeve_points.push(p);
-            }
-        }
-        for p in extra {
-            add(p);
-        }
-        // --- nodes and beam elements --------------------------------------------------
+fn attachments(model: &Model, extra: &[Point]) -> Attachments {
+    let mut per_beam: Vec<Vec<f64>> = vec![Vec::new(); model.spec.beams.len()];
+    let mut add = |p: &Point| per_beam[p.beam].push(p.x);
+    model.disks.iter().for_each(|d| add(&d.at));
+    for s in &model.sleeves {
+        add(&s.from);
+        add(&s.to);
+    }
+    for s in &model.springs {
+        add(&s.a);
+        s.b.iter().for_each(&mut add);
+    }
+    for b in &model.bearings {
+        add(&b.shaft);
+        b.housing.iter().for_each(&mut add);
+    }
+    let mut spring_sleeves = Vec::new();
+    for set in model.sets.iter().filter(|s| matches!(s.preload, PreloadSpec::Spring { .. })) {
+        let hs: Vec<Point> = set.members.iter().filter_map(|&m| model.bearings[m].housing).collect();
+        let p = hs.first().map(|h| Point { beam: h.beam, x: hs.iter().map(|p| p.x).sum::<f64>() / hs.len() as f64 });
+        p.iter().for_each(&mut add);
+        spring_sleeves.push(p);
+    }
+    extra.iter().for_each(add);
+    Attachments { per_beam, spring_sleeves }
+}
+
+/// The FE model under construction, with the meshes that locate points on it.
+struct Builder<'a> {
+    model: &'a Model,
+    fe: FeModel,
+    meshes: Vec<BeamMesh>,
+    first_node: Vec<usize>,
+}
+
+impl Builder<'_> {
+    /// Meshes every beam and adds its elements.
+    fn beams<'a>(model: &'a Model, points: &[Vec<f64>]) -> Result<Builder<'a>> {
         let mut fe = FeModel::new();
-        let mut meshes = Vec::with_capacity(nb);
-        let mut first_node = Vec::with_capacity(nb);
-        let kappa = shear(spec.shear);
-        for (bi, beam) in spec.beams.iter().enumerate() {
-            let mesh = mesh_beam(spec, bi, &points[bi]);
+        let (mut meshes, mut first_node) = (Vec::new(), Vec::new());
+        for (bi, beam) in model.spec.beams.iter().enumerate() {
+            let mesh = mesh_beam(beam, &points[bi]);
             let n0 = fe.add_nodes(mesh.x.len());
             for e in 0..mesh.n_elements() {
-                let seg = &beam.segments[mesh.segment[e]];
-                let m = spec.material(&seg.material, "").map_err(|e| anyhow!(e))?;
+                let sec = &model.sections[bi][mesh.segment[e]];
                 let elem = BeamElement {
                     length: mesh.x[e + 1] - mesh.x[e],
-                    outer_diameter: seg.od,
-                    inner_diameter: seg.id,
-                    material: Material {
-                        youngs_modulus: m.youngs_modulus,
-                        poisson_ratio: m.poisson_ratio,
-                        density: m.density,
-                    },
-                    shear: kappa,
+                    outer_diameter: sec.od,
+                    inner_diameter: sec.id,
+                    material: sec.material,
+                    shear: model.shear,
                 };
                 fe.add_beam(n0 + e, n0 + e + 1, elem, beam.rotating, 0.0)
-                    .with_context(|| format!("beam `{}`, element {e}", beam.name))?;
+                    .context_with(|| format!("beam `{}`, element {e}", beam.name))?;
             }
             first_node.push(n0);
             meshes.push(mesh);
         }
-        let node_of = |p: &Point| -> usize {
-            first_node[p.beam] + meshes[p.beam].node_at(p.x).expect("every attachment point is a node")
-        };
-        // --- sleeves (mass only) ----------------------------------------------------------
-        for (i, s) in spec.sleeves.iter().enumerate() {
-            let b = spec.beam_index(&s.beam).expect("validated");
-            let mesh = &meshes[b];
-            let (i0, i1) = (mesh.node_at(s.x0).expect("node"), mesh.node_at(s.x1).expect("node"));
-            let volume = std::f64::consts::FRAC_PI_4 * (s.od * s.od - s.id * s.id) * (s.x1 - s.x0);
-            let density = match (&s.material, s.density, s.mass) {
-                (Some(m), _, _) => spec.material(m, "").map_err(|e| anyhow!(e))?.density * s.fill.unwrap_or(1.0),
-                (_, Some(d), _) => d * s.fill.unwrap_or(1.0),
-                (_, _, Some(m)) => m / volume,
-                _ => unreachable!("validated: exactly one mass source"),
-            };
-            for e in i0..i1 {
-                let n = first_node[b] + e;
-                fe.add_sleeve(n, n + 1, mesh.x[e + 1] - mesh.x[e], s.od, s.id, density, spec.beams[b].rotating)
-                    .with_context(|| format!("sleeves[{i}]"))?;
+        Ok(Builder { model, fe, meshes, first_node })
+    }
+
+    /// The node at an attachment point (every one is a node of its beam's mesh).
+    fn node(&self, p: &Point) -> Result<usize> {
+        let n = self.meshes[p.beam]
+            .node_at(p.x)
+            .ok_or_else(|| solve!("internal: no node at {}@{} of the mesh", self.model.beam_name(p.beam), p.x))?;
+        Ok(self.first_node[p.beam] + n)
+    }
+
+    /// Mass sleeves: the tube's mass and inertia on every element they cover.
+    fn sleeves(&mut self) -> Result<()> {
+        for (i, s) in self.model.sleeves.iter().enumerate() {
+            let b = s.from.beam;
+            let (n0, n1) = (self.node(&s.from)?, self.node(&s.to)?);
+            let rotating = self.model.rotating(b);
+            for n in n0..n1 {
+                let e = n - self.first_node[b];
+                let len = self.meshes[b].x[e + 1] - self.meshes[b].x[e];
+                self.fe
+                    .add_sleeve(n, n + 1, len, s.od, s.id, s.density, rotating)
+                    .context_with(|| format!("sleeves[{i}]"))?;
             }
         }
-        // --- disks ----------------------------------------------------------------------------
-        for (i, d) in spec.disks.iter().enumerate() {
-            let p = pp(&d.at, "")?;
-            let disk = match (d.mass, d.od) {
-                (Some(m), _) => Disk {
-                    mass: m,
-                    diametral_inertia: d.diametral_inertia.unwrap_or(0.0),
-                    polar_inertia: d.polar_inertia.unwrap_or(0.0),
-                },
-                (None, Some(od)) => {
-                    let mat = spec.material(d.material.as_deref().unwrap_or(""), "").map_err(|e| anyhow!(e))?;
-                    Disk::tube(od, d.id.unwrap_or(0.0), d.thickness.unwrap_or(0.0), mat.density)
-                }
-                _ => unreachable!("validated"),
-            };
-            fe.add_disk(node_of(&p), disk, spec.beams[p.beam].rotating).with_context(|| format!("disks[{i}]"))?;
+        Ok(())
+    }
+
+    fn disks(&mut self) -> Result<()> {
+        for (i, d) in self.model.disks.iter().enumerate() {
+            let n = self.node(&d.at)?;
+            self.fe.add_disk(n, d.disk, self.model.rotating(d.at.beam)).context_with(|| format!("disks[{i}]"))?;
         }
-        // --- springs ------------------------------------------------------------------------
-        for (i, s) in spec.springs.iter().enumerate() {
-            let a = node_of(&pp(&s.a, "")?);
-            let b = spec.parse_end(&s.b, "").map_err(|e| anyhow!(e))?.map(|p| node_of(&p));
-            fe.add_coupling(a, b, Coupling5::diagonal(s.stiffness, s.damping))
-                .with_context(|| format!("springs[{i}]"))?;
+        Ok(())
+    }
+
+    fn springs(&mut self) -> Result<()> {
+        for (i, s) in self.model.springs.iter().enumerate() {
+            let a = self.node(&s.a)?;
+            let b = s.b.map(|p| self.node(&p)).transpose()?;
+            self.fe
+                .add_coupling(a, b, Coupling5::diagonal(s.stiffness, s.damping))
+                .context_with(|| format!("springs[{i}]"))?;
         }
-        // --- preload sleeves ------------------------------------------------------------------
-        let directions = spec.bearing_directions();
-        let mut sleeves = Vec::new();
-        let mut outer_override: Vec<Option<Option<usize>>> = vec![None; spec.bearings.len()];
-        let mut offsets = vec![0.0; spec.bearings.len()];
-        let mut sp = sleeve_points.into_iter();
-        for set in &spec.bearing_sets {
-            let members: Vec<usize> = set
-                .bearings
-                .iter()
-                .map(|n| spec.bearings.iter().position(|b| &b.name == n).expect("validated"))
-                .collect();
+        Ok(())
+    }
+
+    /// Preload: the rigid offsets of every bearing, and for each spring-preloaded set a
+    /// sleeve node that carries the set's outer rings.
+    fn preload(&mut self, spring_sleeves: &[Option<Point>]) -> Result<Preload> {
+        let nb = self.model.bearings.len();
+        let mut p = Preload { sleeves: Vec::new(), outer: vec![None; nb], offsets: vec![0.0; nb] };
+        let mut housings = spring_sleeves.iter();
+        for set in &self.model.sets {
             match set.preload {
-                PreloadSpec::Rigid { offset } => {
-                    for &m in &members {
-                        offsets[m] = offset;
-                    }
-                }
+                PreloadSpec::Rigid { offset } => set.members.iter().for_each(|&m| p.offsets[m] = offset),
                 PreloadSpec::Spring { force, spring_stiffness, sleeve_mass, sleeve_radial_stiffness } => {
-                    let housing = sp.next().expect("one point per spring set").map(|p| node_of(&p));
-                    let node = fe.add_nodes(1);
+                    let housing = match housings.next().copied().flatten() {
+                        Some(h) => Some(self.node(&h)?),
+                        None => None,
+                    };
+                    let node = self.fe.add_nodes(1);
                     let m = sleeve_mass.unwrap_or(DEFAULT_SLEEVE_MASS);
                     // a ring of about the outer-ring radius: r = 30 mm
                     let r2 = 0.03f64 * 0.03;
-                    fe.add_disk(node, Disk { mass: m, diametral_inertia: 0.5 * m * r2, polar_inertia: m * r2 }, false)?;
+                    let ring = Disk { mass: m, diametral_inertia: 0.5 * m * r2, polar_inertia: m * r2 };
+                    self.fe.add_disk(node, ring, false)?;
                     let kr = sleeve_radial_stiffness.unwrap_or(DEFAULT_SLEEVE_RADIAL_STIFFNESS);
                     let kt = kr * SLEEVE_TILT_PER_RADIAL;
-                    fe.add_coupling(node, housing, Coupling5::diagonal([spring_stiffness, kr, kr, kt, kt], [0.0; 5]))
-                        .with_context(|| format!("bearing set `{}`: preload sleeve", set.name))?;
-                    // the set's bearings share a loading direction (tandem) or not; the spring
-                    // pushes the sleeve so as to load the first bearing's contacts
-                    let dir = directions[members[0]];
-                    if members.iter().any(|&m| directions[m] != dir) {
-                        bail!(
-                            "bearing set `{}`: a constant-force preload needs all its bearings loaded in one direction (a tandem set)",
-                            set.name
-                        );
-                    }
-                    for &m in &members {
-                        outer_override[m] = Some(Some(node));
-                    }
-                    // inner minus outer must move along `dir`: the outer ring is pushed along -dir
-                    sleeves.push(PreloadSleeve { name: set.name.clone(), node, housing, force_x: -dir * force });
+                    self.fe
+                        .add_coupling(node, housing, Coupling5::diagonal([spring_stiffness, kr, kr, kt, kt], [0.0; 5]))
+                        .context_with(|| format!("bearing set `{}`: preload sleeve", set.name))?;
+                    // the set's bearings share a loading direction (checked when the model
+                    // was resolved); inner minus outer must move along it, so the spring
+                    // pushes the outer rings along -dir
+                    let dir = self.model.bearings[set.members[0]].direction;
+                    set.members.iter().for_each(|&m| p.outer[m] = Some(Some(node)));
+                    p.sleeves.push(PreloadSleeve { name: set.name.clone(), node, housing, force_x: -dir * force });
                 }
             }
         }
-        // --- bearings -------------------------------------------------------------------------
-        let mut bearings = Vec::new();
+        Ok(p)
+    }
+
+    /// The bearings: their force laws and their couplings in the FE model.
+    fn bearings(
+        &mut self,
+        catalogue: &Catalogue,
+        pre: &Preload,
+    ) -> Result<(Vec<BearingSlot>, Vec<Option<BearingState>>)> {
+        let mut slots = Vec::new();
         let mut states = Vec::new();
-        for (i, b) in spec.bearings.iter().enumerate() {
-            let shaft_node = node_of(&pp(&b.shaft, "")?);
-            let outer_node = match outer_override[i] {
+        for (i, b) in self.model.bearings.iter().enumerate() {
+            let shaft_node = self.node(&b.shaft)?;
+            let outer_node = match pre.outer[i] {
                 Some(o) => o,
-                None => spec.parse_end(&b.housing, "").map_err(|e| anyhow!(e))?.map(|p| node_of(&p)),
+                None => b.housing.map(|p| self.node(&p)).transpose()?,
             };
-            let entry = catalogue.get(&b.bearing_type).with_context(|| format!("bearings[{i}].type"))?;
+            let entry = catalogue.get(&b.type_name).context_with(|| format!("bearings[{i}].type"))?;
             let (law, state) = match b.model {
-                BearingModelKind::Linear => {
-                    let l = b.linear.expect("validated");
+                BearingModel::Linear(l) => {
                     let c = Coupling5::diagonal(
                         [l.axial, l.radial, l.radial, l.tilt, l.tilt],
                         [l.axial_damping, l.radial_damping, l.radial_damping, 0.0, 0.0],
                     );
                     (BearingLaw::Linear(Box::new(c)), None)
                 }
-                BearingModelKind::Jones => {
-                    let t = entry.jones_type().with_context(|| format!("bearings[{i}]"))?;
-                    let brg = Bearing::new(&t, directions[i], bearing_jones::RaceControl::Both)
-                        .map_err(|e| anyhow!("bearings[{i}] ({}): {e}", b.name))?;
+                BearingModel::Jones => {
+                    let t = entry.jones_type().context_with(|| format!("bearings[{i}]"))?;
+                    let brg = Bearing::new(&t, b.direction, bearing_jones::RaceControl::Both)
+                        .map_err(|e| input!("bearings[{i}] ({}): {e}", b.name))?;
                     let st = brg.new_state();
                     (BearingLaw::Jones(Box::new(brg)), Some(st))
                 }
@@ -320,30 +291,60 @@ impl SpindleSystem {
                 BearingLaw::Linear(c) => **c,
                 BearingLaw::Jones(_) => Coupling5::diagonal([0.0; 5], [0.0; 5]),
             };
-            let coupling =
-                fe.add_coupling(shaft_node, outer_node, init).with_context(|| format!("bearings[{i}] ({})", b.name))?;
-            bearings.push(BearingSlot {
+            let coupling = self
+                .fe
+                .add_coupling(shaft_node, outer_node, init)
+                .context_with(|| format!("bearings[{i}] ({})", b.name))?;
+            slots.push(BearingSlot {
                 name: b.name.clone(),
-                type_name: b.bearing_type.clone(),
+                type_name: b.type_name.clone(),
                 shaft_node,
                 outer_node,
-                direction: directions[i],
-                offset: offsets[i],
+                direction: b.direction,
+                offset: pre.offsets[i],
                 law,
                 coupling,
                 limiting_speed_rpm: entry.limiting_speed_rpm(),
             });
             states.push(state);
         }
-        Ok(SpindleSystem { spec: spec.clone(), meshes, first_node, fe, bearings, sleeves, states })
+        Ok((slots, states))
+    }
+}
+
+/// What the preload adds: the sleeves, the outer node of each bearing that sits on one
+/// (`Some(node)`; `None` where the bearing's own housing point applies), and the rigid
+/// offsets (m).
+struct Preload {
+    sleeves: Vec<PreloadSleeve>,
+    outer: Vec<Option<Option<usize>>>,
+    offsets: Vec<f64>,
+}
+
+impl SpindleSystem {
+    /// Meshes and assembles `model`; `extra` are points that must be nodes (outputs,
+    /// force inputs).
+    ///
+    /// Phases: attachment points, beams, mass sleeves, disks, springs, preload sleeves,
+    /// bearings.
+    pub fn build(model: &Model, catalogue: &Catalogue, extra: &[Point]) -> Result<SpindleSystem> {
+        let att = attachments(model, extra);
+        let mut b = Builder::beams(model, &att.per_beam)?;
+        b.sleeves()?;
+        b.disks()?;
+        b.springs()?;
+        let pre = b.preload(&att.spring_sleeves)?;
+        let (bearings, states) = b.bearings(catalogue, &pre)?;
+        let Builder { fe, meshes, first_node, .. } = b;
+        Ok(SpindleSystem { model: model.clone(), meshes, first_node, fe, bearings, sleeves: pre.sleeves, states })
     }
 
     /// Node at a point (which must have been a mesh point: attachment or `extra`).
     pub fn node(&self, p: &Point) -> Result<usize> {
         let n = self.meshes[p.beam].node_at(p.x).ok_or_else(|| {
-            anyhow!(
+            input!(
                 "no node at {}@{} (points used as outputs must be passed when building)",
-                self.spec.beams[p.beam].name,
+                self.model.beam_name(p.beam),
                 p.x
             )
         })?;
@@ -353,7 +354,7 @@ impl SpindleSystem {
     /// Global DOF index of `dof` at point `p`.
     pub fn dof(&self, p: &Point, dof: Dof) -> Result<usize> {
         let n = self.node(p)?;
-        self.fe.dof_index(n, dof).ok_or_else(|| anyhow!("DOF {dof:?} at node {n} is fixed"))
+        self.fe.dof_index(n, dof).ok_or_else(|| input!("DOF {dof:?} at node {n} is fixed"))
     }
 
     /// Number of free DOFs.
@@ -385,7 +386,7 @@ impl SpindleSystem {
 
     /// Spin speed (rad/s, signed by the model's spin direction) for a speed in rpm.
     pub fn omega_from_rpm(&self, rpm: f64) -> f64 {
-        self.spec.spin_direction * rpm * std::f64::consts::PI / 30.0
+        self.model.omega_from_rpm(rpm)
     }
 
     /// The static external load vector: the preload springs' forces.
@@ -454,7 +455,8 @@ impl SpindleSystem {
             }
             BearingLaw::Jones(brg) => {
                 let st = self.states[b].as_mut().expect("Jones bearings have a state");
-                brg.evaluate(delta, op, defects, st, out).map_err(|e| anyhow!("bearing `{}`: {e}", slot.name))
+                brg.evaluate(delta, op, defects, st, out)
+                    .map_err(|e| Error::Bearing { name: slot.name.clone(), source: e })
             }
         }
     }
@@ -544,9 +546,9 @@ impl SpindleSystem {
                 break;
             }
             if it == 99 {
-                bail!(
+                return Err(solve!(
                     "static preloaded equilibrium did not converge: residual {rnorm:.3e} N after 100 iterations (last {last_norm:.3e}); check the preloads (bearing_sets[].preload) and the speed"
-                );
+                ));
             }
             last_norm = rnorm;
             let dx = analysis::static_solve(&mats.stiffness, &r).map_err(|e| self.explain_static_failure(e, omega))?;
@@ -580,7 +582,7 @@ impl SpindleSystem {
             for (k, x) in mesh.x.iter().enumerate() {
                 for (d, dof) in Dof::ALL.iter().enumerate() {
                     if self.fe.dof_index(self.first_node[b] + k, *dof) == Some(i) {
-                        return format!("{}@{x}:{}", self.spec.beams[b].name, names[d]);
+                        return format!("{}@{x}:{}", self.model.beam_name(b), names[d]);
                     }
                 }
             }
@@ -596,12 +598,12 @@ impl SpindleSystem {
     }
 
     /// The error of a failed static solve, with what in the model causes it.
-    fn explain_static_failure(&self, e: fe_core::FeError, omega: f64) -> anyhow::Error {
+    fn explain_static_failure(&self, e: fe_core::FeError, omega: f64) -> Error {
         let rpm = format!("{:.0}", (omega * 30.0 / std::f64::consts::PI).abs());
         let fe_core::FeError::Singular { what: "stiffness", index, .. } = e else {
-            return anyhow!("static preloaded equilibrium at {rpm} rpm: {e}");
+            return solve!("static preloaded equilibrium at {rpm} rpm: {e}");
         };
-        let radial_springs = self.spec.springs.iter().any(|s| s.stiffness[1] > 0.0 || s.stiffness[2] > 0.0);
+        let radial_springs = self.model.springs.iter().any(|s| s.stiffness[1] > 0.0 || s.stiffness[2] > 0.0);
         let cause = if self.bearings.is_empty() && !radial_springs {
             "the model has no radial support: no bearing and no spring with radial stiffness (springs[].stiffness[1..2]) holds the shaft".to_string()
         } else if !self.all_linear()
@@ -613,7 +615,7 @@ impl SpindleSystem {
             // a DOF with no stiffness at all, if there is one
             let k = match self.fe.assemble() {
                 Ok(m) => m.stiffness,
-                Err(_) => return anyhow!("static preloaded equilibrium at {rpm} rpm: {e}"),
+                Err(_) => return solve!("static preloaded equilibrium at {rpm} rpm: {e}"),
             };
             let n = k.nrows();
             let diag: Vec<f64> = (0..n)
@@ -631,7 +633,7 @@ impl SpindleSystem {
                 ),
             }
         };
-        anyhow!("static preloaded equilibrium at {rpm} rpm: singular stiffness matrix (pivot {index}): {cause}")
+        solve!("static preloaded equilibrium at {rpm} rpm: singular stiffness matrix (pivot {index}): {cause}")
     }
 
     /// Sets every bearing coupling to its tangent at the static state at `omega`
@@ -651,16 +653,7 @@ impl SpindleSystem {
 
     /// The structural damping model of the file.
     pub fn damping_model(&self) -> Damping {
-        match self.spec.damping {
-            Some(d) => match (d.modal_ratio, d.rayleigh_alpha, d.rayleigh_beta) {
-                (Some(z), _, _) => Damping::Modal { ratio: z },
-                (None, a, b) if a.is_some() || b.is_some() => {
-                    Damping::Rayleigh { alpha: a.unwrap_or(0.0), beta: b.unwrap_or(0.0) }
-                }
-                _ => Damping::None,
-            },
-            None => Damping::None,
-        }
+        self.model.damping.clone()
     }
 
     /// The linearised system at spin speed `omega` (rad/s): bearings at their tangent
@@ -669,7 +662,7 @@ impl SpindleSystem {
     pub fn linear_system(&mut self, omega: f64) -> Result<(LinearSystem, Mat<f64>)> {
         self.linearise(omega)?;
         let mats = self.fe.assemble()?;
-        let sys = mats.at_speed(omega, self.spec.centrifugal_softening);
+        let sys = mats.at_speed(omega, self.model.spec.centrifugal_softening);
         let c_struct = analysis::structural_damping(&sys.m, &sys.k, &self.damping_model())?;
         Ok((sys, c_struct))
     }
@@ -717,56 +710,8 @@ impl SpindleSystem {
     fn linear_system_sparse(&mut self, omega: f64) -> Result<LinearSystem> {
         self.linearise(omega)?;
         let mats = self.fe.assemble()?;
-        Ok(mats.at_speed(omega, self.spec.centrifugal_softening))
+        Ok(mats.at_speed(omega, self.model.spec.centrifugal_softening))
     }
-}
-
-/// Every beam must be held radially: connected to ground through a chain of bearings
-/// (Jones, or linear with radial stiffness) and springs with radial stiffness. A beam
-/// that is not would be a free rigid body: singular statics, 0 Hz modes.
-fn check_radial_support(spec: &ModelSpec) -> Result<()> {
-    let nb = spec.beams.len();
-    // edges between beams; index nb is ground
-    let mut edges: Vec<(usize, usize)> = Vec::new();
-    let beam_of = |s: &str| -> Option<usize> { spec.parse_end(s, "").ok().map(|p| p.map_or(nb, |p| p.beam)) };
-    for sp in &spec.springs {
-        if (sp.stiffness[1] > 0.0 || sp.stiffness[2] > 0.0)
-            && let (Some(a), Some(b)) = (beam_of(&sp.a), beam_of(&sp.b))
-        {
-            edges.push((a, b));
-        }
-    }
-    for b in &spec.bearings {
-        let radial = match b.model {
-            BearingModelKind::Jones => true,
-            BearingModelKind::Linear => b.linear.is_some_and(|l| l.radial > 0.0),
-        };
-        if radial && let (Some(a), Some(h)) = (beam_of(&b.shaft), beam_of(&b.housing)) {
-            edges.push((a, h));
-        }
-    }
-    let mut held = vec![false; nb + 1];
-    held[nb] = true;
-    loop {
-        let mut changed = false;
-        for &(a, b) in &edges {
-            if held[a] != held[b] {
-                held[a] = true;
-                held[b] = true;
-                changed = true;
-            }
-        }
-        if !changed {
-            break;
-        }
-    }
-    if let Some(i) = (0..nb).find(|&i| !held[i]) {
-        bail!(
-            "beams[{i}] (`{}`) has no radial support: no chain of bearings or springs with radial stiffness (stiffness[1], stiffness[2]) connects it to ground",
-            spec.beams[i].name
-        );
-    }
-    Ok(())
 }
 
 /// Size of the modal basis for reduced complex-mode analyses: 4x the number of modes

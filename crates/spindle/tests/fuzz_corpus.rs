@@ -43,7 +43,7 @@ fn seed_models_and_cases_are_valid() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fuzz/seeds");
     for p in files(&root.join("model_toml")) {
         let text = std::fs::read_to_string(&p).unwrap();
-        let r = spindle_dynamics::model::ModelSpec::parse(&text, "seed");
+        let r = spindle_dynamics::model::Model::parse(&text, "seed");
         assert!(r.is_ok(), "{}: {:?}", p.display(), r.err().map(|e| e.to_string()));
     }
     for p in files(&root.join("case_toml")) {

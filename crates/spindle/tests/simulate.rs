@@ -36,7 +36,7 @@ fn case_errors_name_the_field() {
         ("duration = 0.01", "duration = -1.0", "duration = -1"),
         ("dt = 1e-5", "dt = 0.5", "dt = 0.5 is longer than duration"),
         ("force = 300.0", "force = nan", "unbalance[0].force = NaN"),
-        ("directions = [\"y\", \"z\"]", "directions = [\"w\"]", "outputs[0].directions: `w`"),
+        ("directions = [\"y\", \"z\"]", "directions = [\"w\"]", "directions: `w` is not one of x, y, z, ry, rz"),
         ("speed_rpm = 1000.0", "speed_rpm = 1000.0\nspin_direction = 2.0", "spin_direction = 2"),
         ("force = 300.0", "forc = 300.0", "unknown field `forc`"),
     ] {
@@ -44,7 +44,9 @@ fn case_errors_name_the_field() {
         assert!(e.contains(needle), "expected `{needle}` in: {e}");
     }
     let with_defect = format!("{CASE}\n[[defects]]\nbearing = \"B1\"\nrace = \"middle\"\nlength = 1e-3\n");
-    assert!(case_from(&with_defect).unwrap_err().contains("defects[0].race = \"middle\""));
+    // typed fields are checked by the parser: its message gives the line and the value
+    let e = case_from(&with_defect).unwrap_err();
+    assert!(e.contains("race = \"middle\" must be \"outer\" or \"inner\"") && e.contains("line 15"), "{e}");
 }
 
 #[test]

@@ -15,7 +15,7 @@ use spindle_dynamics::catalogue::Catalogue;
 use super::{Ctx, Row};
 
 fn table1(name: &str) -> anyhow::Result<BearingType> {
-    Catalogue::builtin().get(name)?.jones_type()
+    Ok(Catalogue::builtin().get(name)?.jones_type()?)
 }
 
 fn rpm(n: f64) -> f64 {

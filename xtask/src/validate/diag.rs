@@ -2,11 +2,11 @@
 //! answers on synthetic signals, and the fault verdicts on every measured record of
 //! `data/real` (MFPT), including the healthy baseline.
 use super::{Ctx, Row};
-use crate::plot::{Figure, Series, heat_map, line_plot};
 use bearing_kinematics::KinematicGeometry;
 use diag::io::{ReadOptions, read_signal};
 use diag::synth::{ImpulseTrain, impulse_train};
 use diag::*;
+use spindle_plot::{Figure, Series, heat_map, line_plot};
 use std::f64::consts::PI;
 
 fn mfpt() -> KinematicGeometry {

@@ -12,7 +12,7 @@ use spindle_dynamics::measurement::{NoiseSpec, SlipSpec};
 use spindle_dynamics::simulate::{CaseSpec, Response, RunOptions, run_case};
 
 use super::{Ctx, Row};
-use crate::plot::{Figure, Series, line_plot};
+use spindle_plot::{Figure, Series, line_plot};
 
 /// (case file, expected verdict, short name)
 type Case = (&'static str, &'static [Verdict], &'static str);
@@ -529,7 +529,7 @@ fn measured_figures(ctx: &Ctx, run: &Run, t: &[f64], acc: &[f64], d: &diag::Diag
         },
     )?;
     let n = t.iter().position(|&v| v > 0.2).unwrap_or(t.len());
-    line_plot(
+    Ok(line_plot(
         &ctx.out_dir.join(format!("paper_{}_measured_acceleration.png", run.name)),
         &Figure {
             title: &format!(
@@ -543,7 +543,7 @@ fn measured_figures(ctx: &Ctx, run: &Run, t: &[f64], acc: &[f64], d: &diag::Diag
             log_y: false,
             x_range: None,
         },
-    )
+    )?)
 }
 
 /// The nose orbit (z against y displacement) of the outer-race case, in um.
@@ -556,7 +556,7 @@ fn orbit(ctx: &Ctx, r: &Response) -> Result<()> {
     let (my, mz) = (y.iter().sum::<f64>() / y.len() as f64, z.iter().sum::<f64>() / z.len() as f64);
     let y: Vec<f64> = y.iter().map(|v| v - my).collect();
     let z: Vec<f64> = z.iter().map(|v| v - mz).collect();
-    line_plot(
+    Ok(line_plot(
         &ctx.out_dir.join("paper_outer_orbit.png"),
         &Figure {
             title: &format!("outer: nose orbit about its mean ({my:.2}, {mz:.2}) um"),
@@ -567,7 +567,7 @@ fn orbit(ctx: &Ctx, r: &Response) -> Result<()> {
             log_y: false,
             x_range: None,
         },
-    )
+    )?)
 }
 
 /// The lines the paper names for a case, as figure markers: fr, and fo, 2fo, 3fo for an

@@ -3,17 +3,17 @@
 //! and preload readings, whirl sign, and model-file error messages.
 
 use anyhow::{Context, Result};
+use spindle_cli::cli;
 use spindle_dynamics::catalogue::Catalogue;
-use spindle_dynamics::cli;
-use spindle_dynamics::model::{ModelSpec, PreloadSpec};
+use spindle_dynamics::model::{Model, PreloadSpec};
 use spindle_dynamics::system::SpindleSystem;
 
 use super::{Ctx, Row};
-use crate::plot::{Figure, Series, line_plot};
+use spindle_plot::{Figure, Series, line_plot};
 
 fn frf_args(ctx: &Ctx, model: &str) -> cli::frf::Args {
     cli::frf::Args {
-        model: ctx.data(model),
+        model: cli::common::ModelArgs::new(ctx.data(model)),
         input: "shaft@0:y".into(),
         output: "shaft@0:y".into(),
         // the independent computation's grid: 1..3000 Hz by 0.5 Hz
@@ -21,7 +21,6 @@ fn frf_args(ctx: &Ctx, model: &str) -> cli::frf::Args {
         fmin: 1.0,
         points: 5999,
         speed: None,
-        catalogue: None,
         json: true,
         csv: false,
     }
@@ -36,10 +35,9 @@ pub fn rows(ctx: &Ctx) -> Result<Vec<Row>> {
             .context("reading data/validation/reference-linear-independent.json")?,
     )?;
     let modal = cli::modal::report(&cli::modal::Args {
-        model: ctx.data("spindles/reference-linear.toml"),
+        model: cli::common::ModelArgs::new(ctx.data("spindles/reference-linear.toml")),
         speed: Some(0.0),
         modes: 16,
-        catalogue: None,
         json: true,
     })?;
     // The planar independent model has the lateral modes only; at 0 rpm the 3D model has
@@ -97,8 +95,8 @@ pub fn rows(ctx: &Ctx) -> Result<Vec<Row>> {
 
     // ---- Jones reference spindle -------------------------------------------------------
     let cat = Catalogue::builtin();
-    let spec = ModelSpec::load(&ctx.data("spindles/reference.toml"))?;
-    for (label, spec) in preload_readings(&spec) {
+    let spec = Model::load(&ctx.data("spindles/reference.toml"))?;
+    for (label, spec) in preload_readings(&spec)? {
         let mut sys = SpindleSystem::build(&spec, &cat, &[])?;
         let omega = sys.omega_from_rpm(1000.0);
         let st = sys.solve_static(omega)?;
@@ -163,7 +161,7 @@ pub fn rows(ctx: &Ctx) -> Result<Vec<Row>> {
     let mut msgs = Vec::new();
     for (from, to, needle) in bad {
         let t = text.replacen(from, to, 1);
-        match ModelSpec::parse(&t, "bad.toml") {
+        match Model::parse(&t, "bad.toml") {
             Err(e) if e.to_string().contains(needle) => ok += 1,
             Err(e) => msgs.push(format!("`{needle}` not in: {e}")),
             Ok(_) => msgs.push(format!("accepted: {to}")),
@@ -179,10 +177,10 @@ pub fn rows(ctx: &Ctx) -> Result<Vec<Row>> {
 }
 
 /// The reference model under the chosen and the other preload readings.
-fn preload_readings(spec: &ModelSpec) -> Vec<(&'static str, ModelSpec)> {
-    let mut out = vec![("10 um per bearing, 500 N per pair", spec.clone())];
-    let mut a = spec.clone();
-    let mut b = spec.clone();
+fn preload_readings(model: &Model) -> Result<Vec<(&'static str, Model)>> {
+    let mut out = vec![("10 um per bearing, 500 N per pair", model.clone())];
+    let mut a = model.spec.clone();
+    let mut b = model.spec.clone();
     for set in &mut a.bearing_sets {
         if let PreloadSpec::Rigid { offset } = &mut set.preload {
             *offset *= 0.5;
@@ -193,13 +191,13 @@ fn preload_readings(spec: &ModelSpec) -> Vec<(&'static str, ModelSpec)> {
             *force *= set.bearings.len() as f64;
         }
     }
-    out.push(("5 um per bearing", a));
-    out.push(("500 N per rear bearing", b));
-    out
+    out.push(("5 um per bearing", Model::resolve(a).map_err(|e| anyhow::anyhow!(e))?));
+    out.push(("500 N per rear bearing", Model::resolve(b).map_err(|e| anyhow::anyhow!(e))?));
+    Ok(out)
 }
 
 fn fig_frf(ctx: &Ctx, frf: &cli::frf::FrfReport) -> Result<()> {
-    line_plot(
+    Ok(line_plot(
         &ctx.out_dir.join("spindle_frf_reference_linear.png"),
         &Figure {
             title: "Nose receptance, linear reference spindle (shaft@0, y/y)",
@@ -210,7 +208,7 @@ fn fig_frf(ctx: &Ctx, frf: &cli::frf::FrfReport) -> Result<()> {
             log_y: true,
             x_range: None,
         },
-    )
+    )?)
 }
 
 /// Figures of the Jones reference spindle: the nose FRF at 1000 rpm (magnitude and
@@ -245,10 +243,9 @@ fn jones_figures(ctx: &Ctx) -> Result<()> {
         },
     )?;
     let camp = cli::campbell::report(&cli::campbell::Args {
-        model: ctx.data("spindles/reference.toml"),
+        model: cli::common::ModelArgs::new(ctx.data("spindles/reference.toml")),
         speeds: "0:20000:21".into(),
         modes: 8,
-        catalogue: None,
         json: true,
     })?;
     // one curve per mode index (sorted by frequency at each speed), the 1x line, and the
@@ -271,7 +268,7 @@ fn jones_figures(ctx: &Ctx) -> Result<()> {
             }
         }
     }
-    line_plot(
+    Ok(line_plot(
         &ctx.out_dir.join("spindle_campbell_jones.png"),
         &Figure {
             title: "Campbell diagram of the Jones reference spindle (modes sorted by frequency), with 1x",
@@ -282,5 +279,5 @@ fn jones_figures(ctx: &Ctx) -> Result<()> {
             log_y: false,
             x_range: None,
         },
-    )
+    )?)
 }

@@ -1,28 +1,25 @@
 //! `spindle modal MODEL [--speed RPM] [--modes N] [--json]`.
 
 use std::io::Write;
-use std::path::PathBuf;
 
 use anyhow::Result;
 use serde::Serialize;
 
-use super::common::{load_model, speed_of};
-use crate::system::SpindleSystem;
+use super::common::speed_of;
+use spindle_dynamics::system::SpindleSystem;
 
 /// Arguments of `spindle modal`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Model file (TOML).
-    pub model: PathBuf,
+    /// Model file and catalogue.
+    #[command(flatten)]
+    pub model: super::common::ModelArgs,
     /// Spindle speed (rpm); default: the model's `speed_rpm`.
     #[arg(long)]
     pub speed: Option<f64>,
     /// Number of modes to report.
     #[arg(long, default_value_t = 10)]
     pub modes: usize,
-    /// Extra bearing catalogue (TOML) on top of the built-in one.
-    #[arg(long)]
-    pub catalogue: Option<PathBuf>,
     /// JSON output.
     #[arg(long)]
     pub json: bool,
@@ -66,7 +63,7 @@ pub struct BearingReport {
 
 /// Computes the modal report.
 pub fn report(args: &Args) -> Result<ModalReport> {
-    let (spec, cat) = load_model(&args.model, args.catalogue.as_deref())?;
+    let (spec, cat) = args.model.load()?;
     let (rpm, field) = speed_of(args.speed, &spec)?;
     if args.modes == 0 {
         anyhow::bail!("--modes 0: ask for at least one mode");
@@ -93,7 +90,7 @@ pub fn report(args: &Args) -> Result<ModalReport> {
     let cm = sys.complex_modes(omega, args.modes)?;
     let rm = sys.natural_modes(omega, args.modes)?;
     Ok(ModalReport {
-        model: args.model.display().to_string(),
+        model: args.model.model.display().to_string(),
         speed_rpm: rpm,
         frequencies_hz: cm.frequencies_hz.clone(),
         damping_ratios: cm.damping_ratios.clone(),

@@ -4,14 +4,15 @@
 
 use std::path::{Path, PathBuf};
 
-use spindle_dynamics::cli::modal::{Args, ModalReport, report};
+use spindle_cli::cli::modal::{Args, ModalReport, report};
 
 fn model(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/spindles").join(name)
 }
 
 fn modal(name: &str, rpm: f64) -> ModalReport {
-    let args = Args { model: model(name), speed: Some(rpm), modes: 6, catalogue: None, json: false };
+    let args =
+        Args { model: spindle_cli::cli::common::ModelArgs::new(model(name)), speed: Some(rpm), modes: 6, json: false };
     report(&args).unwrap_or_else(|e| panic!("{name} at {rpm} rpm: {e:#}"))
 }
 

@@ -1,28 +1,25 @@
 //! `spindle campbell MODEL --speeds FROM:TO:COUNT [--modes N] [--json]`.
 
 use std::io::Write;
-use std::path::PathBuf;
 
 use anyhow::{Result, anyhow};
 use serde::Serialize;
 
-use super::common::{MAX_CAMPBELL_SPEEDS, check_rpm, load_model};
-use crate::system::SpindleSystem;
+use super::common::{MAX_CAMPBELL_SPEEDS, check_rpm};
+use spindle_dynamics::system::SpindleSystem;
 
 /// Arguments of `spindle campbell`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Model file (TOML).
-    pub model: PathBuf,
+    /// Model file and catalogue.
+    #[command(flatten)]
+    pub model: super::common::ModelArgs,
     /// Speed range (rpm): FROM:TO:COUNT, COUNT >= 2 evenly spaced speeds.
     #[arg(long, allow_hyphen_values = true)]
     pub speeds: String,
     /// Number of modes per speed.
     #[arg(long, default_value_t = 8)]
     pub modes: usize,
-    /// Extra bearing catalogue (TOML).
-    #[arg(long)]
-    pub catalogue: Option<PathBuf>,
     /// JSON output.
     #[arg(long)]
     pub json: bool,
@@ -71,7 +68,7 @@ pub fn parse_speeds(s: &str) -> Result<Vec<f64>> {
 
 /// Computes the Campbell diagram.
 pub fn report(args: &Args) -> Result<CampbellReport> {
-    let (spec, cat) = load_model(&args.model, args.catalogue.as_deref())?;
+    let (spec, cat) = args.model.load()?;
     let speeds = parse_speeds(&args.speeds)?;
     if args.modes == 0 {
         anyhow::bail!("--modes 0: ask for at least one mode");
@@ -79,7 +76,7 @@ pub fn report(args: &Args) -> Result<CampbellReport> {
     let mut sys = SpindleSystem::build(&spec, &cat, &[])?;
     sys.check_speed(*speeds.last().unwrap_or(&0.0), "--speeds TO")?;
     let mut r = CampbellReport {
-        model: args.model.display().to_string(),
+        model: args.model.model.display().to_string(),
         speeds_rpm: speeds.clone(),
         frequencies_hz: Vec::new(),
         damping_ratios: Vec::new(),

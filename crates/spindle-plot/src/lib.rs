@@ -1,17 +1,28 @@
 //! PNG line plots for the validation report (plotters, bitmap backend, the DejaVu Sans
-//! font shipped in `data/fonts/`, so no system font configuration is needed).
+//! font shipped in `fonts/` of this crate, so no system font configuration is needed).
 
 use std::path::Path;
 use std::sync::Once;
 
-use anyhow::{Result, anyhow};
 use plotters::prelude::*;
+
+/// A figure that could not be drawn or written: what and why.
+#[derive(Debug, thiserror::Error)]
+#[error("plot: {0}")]
+pub struct PlotError(pub String);
+
+/// Result of the plotting functions.
+pub type Result<T> = std::result::Result<T, PlotError>;
+
+macro_rules! anyhow {
+    ($($t:tt)*) => { PlotError(format!($($t)*)) };
+}
 
 static FONT: Once = Once::new();
 
 fn register_font() {
     FONT.call_once(|| {
-        let bytes: &'static [u8] = include_bytes!("../../data/fonts/DejaVuSans.ttf");
+        let bytes: &'static [u8] = include_bytes!("../fonts/DejaVuSans.ttf");
         // a shipped, valid TTF: failure would be a packaging error caught by the first plot
         let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, bytes);
     });
@@ -19,19 +30,29 @@ fn register_font() {
 
 /// One curve.
 pub struct Series<'a> {
+    /// Legend entry.
     pub label: &'a str,
+    /// Abscissae, in the unit of the figure's x label.
     pub x: &'a [f64],
+    /// Ordinates, same length as `x`.
     pub y: &'a [f64],
 }
 
 /// A figure: title, axis labels, curves, optional vertical marker lines (x, label).
 pub struct Figure<'a> {
+    /// Title (shrunk to fit the width).
     pub title: &'a str,
+    /// x-axis label, with its unit.
     pub x_label: &'a str,
+    /// y-axis label, with its unit.
     pub y_label: &'a str,
+    /// Curves.
     pub series: Vec<Series<'a>>,
+    /// Vertical marker lines: position (x unit) and label.
     pub markers: Vec<(f64, String)>,
+    /// Logarithmic y axis (non-positive values are left out).
     pub log_y: bool,
+    /// Shown x range; default the data's.
     pub x_range: Option<(f64, f64)>,
 }
 
@@ -114,7 +135,7 @@ pub fn line_plot(path: &Path, fig: &Figure) -> Result<()> {
         }
         root.present().map_err(|e| anyhow!("{e:?}"))?;
     }
-    std::fs::rename(&tmp, path)?;
+    std::fs::rename(&tmp, path).map_err(|e| anyhow!("renaming {} to {}: {e}", tmp.display(), path.display()))?;
     Ok(())
 }
 
@@ -234,7 +255,7 @@ pub fn heat_map(path: &Path, title: &str, x_label: &str, rows: &[(String, f64, V
         }
         root.present().map_err(|e| anyhow!("{e:?}"))?;
     }
-    std::fs::rename(&tmp, path)?;
+    std::fs::rename(&tmp, path).map_err(|e| anyhow!("renaming {} to {}: {e}", tmp.display(), path.display()))?;
     Ok(())
 }
 

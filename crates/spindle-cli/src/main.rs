@@ -12,7 +12,7 @@
 //! [`MAX_ERROR_BYTES`], and exits with code 1.
 
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
-use spindle_dynamics::cli;
+use spindle_cli::cli;
 
 /// Machine-tool spindle dynamics with defective ball bearings.
 #[derive(Parser)]

@@ -1,17 +1,39 @@
 //! Helpers shared by the model subcommands.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, anyhow};
 use fe_core::Dof;
 
-use crate::catalogue::Catalogue;
-use crate::model::{ModelSpec, Point};
+use spindle_dynamics::catalogue::Catalogue;
+use spindle_dynamics::model::{Model, Point};
+
+/// The model file and bearing catalogue of the model verbs.
+#[derive(clap::Args, Debug, Clone)]
+pub struct ModelArgs {
+    /// Model file (TOML).
+    pub model: PathBuf,
+    /// Extra bearing catalogue (TOML) on top of the built-in one.
+    #[arg(long)]
+    pub catalogue: Option<PathBuf>,
+}
+
+impl ModelArgs {
+    /// Model arguments for `model` with the built-in catalogue.
+    pub fn new(model: impl Into<PathBuf>) -> ModelArgs {
+        ModelArgs { model: model.into(), catalogue: None }
+    }
+
+    /// Loads the model and the catalogue.
+    pub fn load(&self) -> Result<(Model, Catalogue)> {
+        load_model(&self.model, self.catalogue.as_deref())
+    }
+}
 
 /// Loads a model file and the catalogue (the built-in one, extended by `catalogue`).
-pub fn load_model(path: &Path, catalogue: Option<&Path>) -> Result<(ModelSpec, Catalogue)> {
-    let spec = ModelSpec::load(path)?;
-    Ok((spec, load_catalogue(catalogue)?))
+pub fn load_model(path: &Path, catalogue: Option<&Path>) -> Result<(Model, Catalogue)> {
+    let model = Model::load(path)?;
+    Ok((model, load_catalogue(catalogue)?))
 }
 
 /// The built-in catalogue, extended by the entries of `extra` if given.
@@ -25,19 +47,13 @@ pub fn load_catalogue(extra: Option<&Path>) -> Result<Catalogue> {
 }
 
 /// A point and direction, `BEAM@X:DIR` with X in metres and DIR one of x, y, z, ry, rz.
-pub fn parse_probe(spec: &ModelSpec, s: &str, flag: &str) -> Result<(Point, Dof)> {
+pub fn parse_probe(spec: &Model, s: &str, flag: &str) -> Result<(Point, Dof)> {
     let (p, d) = s
         .rsplit_once(':')
         .ok_or_else(|| anyhow!("{flag} {s}: expected BEAM@X:DIR (X in m, DIR one of x, y, z, ry, rz)"))?;
-    let point = spec.parse_point(p, flag).map_err(|e| anyhow!(e))?;
-    let dof = match d.trim() {
-        "x" => Dof::Ux,
-        "y" => Dof::Uy,
-        "z" => Dof::Uz,
-        "ry" => Dof::RotY,
-        "rz" => Dof::RotZ,
-        other => return Err(anyhow!("{flag} {s}: direction `{other}` is not one of x, y, z, ry, rz")),
-    };
+    let point = spec.point(p, flag).map_err(|e| anyhow!(e))?;
+    let dof: Dof =
+        d.parse().map_err(|_| anyhow!("{flag} {s}: direction `{}` is not one of x, y, z, ry, rz", d.trim()))?;
     Ok((point, dof))
 }
 
@@ -57,10 +73,10 @@ pub fn check_rpm(rpm: f64, flag: &str) -> Result<f64> {
 
 /// The speed of a model analysis: `--speed` if given, else the model's `speed_rpm`,
 /// checked; with the name of where it came from for later errors.
-pub fn speed_of(flag: Option<f64>, spec: &ModelSpec) -> Result<(f64, &'static str)> {
+pub fn speed_of(flag: Option<f64>, spec: &Model) -> Result<(f64, &'static str)> {
     match flag {
         Some(s) => Ok((check_rpm(s, "--speed")?, "--speed")),
-        None => Ok((check_rpm(spec.speed_rpm, "speed_rpm (model file)")?, "speed_rpm (model file)")),
+        None => Ok((check_rpm(spec.spec.speed_rpm, "speed_rpm (model file)")?, "speed_rpm (model file)")),
     }
 }
 
@@ -107,5 +123,37 @@ pub fn whirl_name(w: &fe_core::analysis::Whirl) -> &'static str {
         Whirl::Forward => "forward",
         Whirl::Backward => "backward",
         _ => "mixed",
+    }
+}
+
+/// The signal of the diagnosis verbs: a file, its sampling rate and the variable.
+#[derive(clap::Args, Debug, Clone)]
+pub struct SignalArgs {
+    /// Signal file: .f64 (raw little-endian), .csv, .npy, .wav or MATLAB v5 .mat.
+    pub signal: PathBuf,
+    /// Sampling rate (Hz), when the file and its sidecar do not give it.
+    #[arg(long)]
+    pub fs: Option<f64>,
+    /// MAT variable or `struct.field` path; CSV column (index or name); WAV channel.
+    #[arg(long)]
+    pub var: Option<String>,
+}
+
+impl SignalArgs {
+    /// Signal arguments for `signal` with the file's own sampling rate and variable.
+    pub fn new(signal: impl Into<PathBuf>) -> SignalArgs {
+        SignalArgs { signal: signal.into(), fs: None, var: None }
+    }
+
+    /// Reads the signal; its sampling rate is `--fs`, else the file's or the sidecar's.
+    pub fn load(&self) -> Result<(diag::io::Signal, f64)> {
+        let sig = diag::io::read_signal(&self.signal, &diag::io::ReadOptions { var: self.var.clone() })?;
+        let fs = self.fs.or(sig.fs).ok_or_else(|| {
+            anyhow!("{}: no sampling rate in the file or a sidecar; give --fs HZ", self.signal.display())
+        })?;
+        if !(fs.is_finite() && fs > 0.0) {
+            return Err(anyhow!("--fs {fs}: must be finite and > 0 (Hz)"));
+        }
+        Ok((sig, fs))
     }
 }

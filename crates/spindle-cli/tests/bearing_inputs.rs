@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use spindle_dynamics::cli::bearing::{Args, BearingReport, report};
+use spindle_cli::cli::bearing::{Args, BearingReport, report};
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")

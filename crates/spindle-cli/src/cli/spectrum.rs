@@ -8,24 +8,17 @@ macro_rules! out {
     };
 }
 
-use anyhow::{anyhow, bail};
-use diag::io::{ReadOptions, read_signal};
-use diag::{SpectrumKind, WelchOptions, Window};
-use serde_json::json;
+use anyhow::bail;
+use diag::{Peak, SpectrumKind, WelchOptions, Window};
+use serde::Serialize;
 use std::io::Write;
-use std::path::PathBuf;
 
 /// Arguments of `spindle spectrum`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Signal file: .f64 (raw little-endian), .csv, .npy, .wav or MATLAB v5 .mat.
-    pub signal: PathBuf,
-    /// Sampling rate (Hz), when the file and its sidecar do not give it.
-    #[arg(long)]
-    pub fs: Option<f64>,
-    /// MAT variable or `struct.field` path; CSV column (index or name); WAV channel.
-    #[arg(long)]
-    pub var: Option<String>,
+    /// The signal.
+    #[command(flatten)]
+    pub input: super::common::SignalArgs,
     /// Window: hann, flattop (amplitude-true between bins) or rect.
     #[arg(long, default_value = "hann")]
     pub window: String,
@@ -52,13 +45,36 @@ pub struct Args {
     pub csv: bool,
 }
 
-/// Runs `spindle spectrum`.
-pub fn run(args: Args) -> anyhow::Result<()> {
-    let sig = read_signal(&args.signal, &ReadOptions { var: args.var.clone() })?;
-    let fs = args
-        .fs
-        .or(sig.fs)
-        .ok_or_else(|| anyhow!("{}: no sampling rate in the file or a sidecar; give --fs HZ", args.signal.display()))?;
+/// What `spindle spectrum --json` prints.
+#[derive(Serialize, Debug, Clone)]
+pub struct SpectrumReport {
+    /// Where the samples came from.
+    pub signal: String,
+    /// Sampling rate (Hz).
+    pub fs_hz: f64,
+    /// Number of samples.
+    pub n_samples: usize,
+    /// Window.
+    pub window: Window,
+    /// Welch segment length (samples), if averaged.
+    pub welch_segment: Option<usize>,
+    /// Amplitude or PSD.
+    pub kind: SpectrumKind,
+    /// Unit of the values.
+    pub units: &'static str,
+    /// Frequency resolution (Hz).
+    pub df_hz: f64,
+    /// Largest peaks up to `--fmax`.
+    pub peaks: Vec<Peak>,
+    /// Frequencies (Hz) up to `--fmax`.
+    pub frequency_hz: Vec<f64>,
+    /// Values at those frequencies.
+    pub values: Vec<f64>,
+}
+
+/// Computes the spectrum.
+pub fn report(args: &Args) -> anyhow::Result<SpectrumReport> {
+    let (sig, fs) = args.input.load()?;
     let window = Window::parse(&args.window)?;
     if args.psd && args.welch.is_none() {
         bail!("--psd needs --welch SEG (the PSD is a Welch estimate)");
@@ -79,39 +95,44 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         SpectrumKind::Amplitude => "peak amplitude, signal units",
         SpectrumKind::Psd => "one-sided PSD, signal units^2/Hz",
     };
-    let peaks = s.peaks(args.peaks, s.df, fmax);
+    Ok(SpectrumReport {
+        signal: sig.source.clone(),
+        fs_hz: fs,
+        n_samples: sig.samples.len(),
+        window,
+        welch_segment: args.welch,
+        kind: s.kind,
+        units,
+        df_hz: s.df,
+        peaks: s.peaks(args.peaks, s.df, fmax),
+        frequency_hz: (0..=last).map(|k| s.frequency(k)).collect(),
+        values: s.values[..=last].to_vec(),
+    })
+}
+
+/// Runs `spindle spectrum`.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let r = report(&args)?;
     if args.csv {
-        let col = if s.kind == SpectrumKind::Psd { "psd" } else { "amplitude" };
+        let col = if r.kind == SpectrumKind::Psd { "psd" } else { "amplitude" };
         out!("frequency_hz,{col}");
-        for k in 0..=last {
-            out!("{},{:e}", s.frequency(k), s.values[k]);
+        for (f, v) in r.frequency_hz.iter().zip(&r.values) {
+            out!("{f},{v:e}");
         }
     } else if args.json {
-        let out = json!({
-            "signal": sig.source,
-            "fs_hz": fs,
-            "n_samples": sig.samples.len(),
-            "window": window,
-            "welch_segment": args.welch,
-            "kind": s.kind,
-            "units": units,
-            "df_hz": s.df,
-            "peaks": peaks,
-            "frequency_hz": (0..=last).map(|k| s.frequency(k)).collect::<Vec<_>>(),
-            "values": &s.values[..=last],
-        });
-        out!("{}", serde_json::to_string_pretty(&out)?);
+        out!("{}", serde_json::to_string_pretty(&r)?);
     } else {
         out!(
-            "{}: {} samples at {fs} Hz, {:?} window, resolution {:.4} Hz",
-            sig.source,
-            sig.samples.len(),
-            window,
-            s.df
+            "{}: {} samples at {} Hz, {:?} window, resolution {:.4} Hz",
+            r.signal,
+            r.n_samples,
+            r.fs_hz,
+            r.window,
+            r.df_hz
         );
-        out!("values: {units}");
+        out!("values: {}", r.units);
         out!("peaks:");
-        for p in peaks {
+        for p in &r.peaks {
             out!("  {:>10.3} Hz  {:.4e}", p.hz, p.amplitude);
         }
     }

@@ -6,7 +6,8 @@ use std::path::PathBuf;
 use anyhow::Result;
 
 use super::common::load_catalogue;
-use crate::simulate::{CaseSpec, RunOptions, Simulation, write_outputs};
+use serde::Serialize;
+use spindle_dynamics::simulate::{CaseSpec, RunOptions, Simulation, Summary, write_outputs};
 
 /// Arguments of `spindle simulate`.
 #[derive(clap::Args)]
@@ -28,12 +29,43 @@ pub struct Args {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Print the run's summary as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// What `spindle simulate --json` prints: the run's summary (as in `summary.json`) and
+/// the files written.
+#[derive(Serialize, Debug, Clone)]
+pub struct SimulateReport {
+    /// The summary.
+    pub summary: Summary,
+    /// The files written.
+    pub files: Vec<PathBuf>,
+}
+
+/// Runs the case and writes its outputs, without a progress bar.
+pub fn report(args: &Args) -> Result<SimulateReport> {
+    execute(args, None)
+}
+
+/// Runs the case with an optional progress callback and writes its outputs; prints
+/// the input warnings on stderr.
+fn execute(args: &Args, progress: Option<Box<dyn FnMut(f64)>>) -> Result<SimulateReport> {
+    let case = CaseSpec::load(&args.case)?;
+    let cat = load_catalogue(args.catalogue.as_deref())?;
+    let opts = RunOptions { duration: args.duration, dt: args.dt, progress: None };
+    let sim = Simulation::new(&case, &args.case, &cat, &opts)?;
+    for w in sim.warnings() {
+        eprintln!("warning: {w}");
+    }
+    let resp = sim.run(progress)?;
+    let files = write_outputs(&resp, &args.out)?;
+    Ok(SimulateReport { summary: resp.summary, files })
 }
 
 /// Runs `spindle simulate`.
 pub fn run(args: Args) -> Result<()> {
-    let case = CaseSpec::load(&args.case)?;
-    let cat = load_catalogue(args.catalogue.as_deref())?;
     let show = !args.quiet && std::io::stderr().is_terminal();
     let progress: Option<Box<dyn FnMut(f64)>> = if show {
         let bar = indicatif::ProgressBar::new(1000);
@@ -50,14 +82,14 @@ pub fn run(args: Args) -> Result<()> {
     } else {
         None
     };
-    let opts = RunOptions { duration: args.duration, dt: args.dt, progress: None };
-    let sim = Simulation::new(&case, &args.case, &cat, &opts)?;
-    for w in sim.warnings() {
-        eprintln!("warning: {w}");
+    let r = execute(&args, progress)?;
+    if args.json {
+        use std::io::Write;
+        let mut o = super::common::stdout();
+        writeln!(o, "{}", serde_json::to_string_pretty(&r)?)?;
+        o.flush()?;
     }
-    let resp = sim.run(progress)?;
-    let files = write_outputs(&resp, &args.out)?;
-    let s = &resp.summary;
+    let s = &r.summary;
     if !args.quiet {
         eprintln!(
             "{}: {} steps of {:.2e} s in {:.2} s (real-time factor {:.3}), {} Newton iterations (max {} per step)",
@@ -69,7 +101,7 @@ pub fn run(args: Args) -> Result<()> {
             s.newton_iterations,
             s.max_newton_iterations
         );
-        for f in files {
+        for f in &r.files {
             eprintln!("  wrote {}", f.display());
         }
     }

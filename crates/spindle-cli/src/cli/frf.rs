@@ -1,19 +1,19 @@
 //! `spindle frf MODEL --in BEAM@X:DIR --out BEAM@X:DIR [--fmax HZ] [--points N] [--json|--csv]`.
 
 use std::io::Write;
-use std::path::PathBuf;
 
 use anyhow::{Result, bail};
 use serde::Serialize;
 
-use super::common::{MAX_FRF_POINTS, load_model, parse_probe, speed_of};
-use crate::system::SpindleSystem;
+use super::common::{MAX_FRF_POINTS, parse_probe, speed_of};
+use spindle_dynamics::system::SpindleSystem;
 
 /// Arguments of `spindle frf`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Model file (TOML).
-    pub model: PathBuf,
+    /// Model file and catalogue.
+    #[command(flatten)]
+    pub model: super::common::ModelArgs,
     /// Excitation point and direction, BEAM@X:DIR (X in m; DIR x, y, z, ry, rz).
     #[arg(long = "in")]
     pub input: String,
@@ -32,9 +32,6 @@ pub struct Args {
     /// Spindle speed (rpm); default: the model's `speed_rpm`.
     #[arg(long)]
     pub speed: Option<f64>,
-    /// Extra bearing catalogue (TOML).
-    #[arg(long)]
-    pub catalogue: Option<PathBuf>,
     /// JSON output.
     #[arg(long, conflicts_with = "csv")]
     pub json: bool,
@@ -77,7 +74,7 @@ pub fn peaks(f: &[f64], mag: &[f64], n: usize) -> Vec<(f64, f64)> {
 
 /// Computes the FRF.
 pub fn report(args: &Args) -> Result<FrfReport> {
-    let (spec, cat) = load_model(&args.model, args.catalogue.as_deref())?;
+    let (spec, cat) = args.model.load()?;
     let (rpm, field) = speed_of(args.speed, &spec)?;
     if !(args.fmax.is_finite() && args.fmin.is_finite() && args.fmin >= 0.0 && args.fmax > args.fmin) {
         bail!("--fmin {} --fmax {}: need finite 0 <= fmin < fmax (Hz)", args.fmin, args.fmax);
@@ -90,7 +87,7 @@ pub fn report(args: &Args) -> Result<FrfReport> {
     }
     let (pi, di) = parse_probe(&spec, &args.input, "--in")?;
     let (po, do_) = parse_probe(&spec, &args.output, "--out")?;
-    let mut sys = SpindleSystem::build(&spec, &cat, &[pi.clone(), po.clone()])?;
+    let mut sys = SpindleSystem::build(&spec, &cat, &[pi, po])?;
     sys.check_speed(rpm, field)?;
     let (i, o) = (sys.dof(&pi, di)?, sys.dof(&po, do_)?);
     let omega = sys.omega_from_rpm(rpm);
@@ -103,7 +100,7 @@ pub fn report(args: &Args) -> Result<FrfReport> {
         bail!("the FRF is not finite (a resonance exactly on an undamped mode?)");
     }
     Ok(FrfReport {
-        model: args.model.display().to_string(),
+        model: args.model.model.display().to_string(),
         input: args.input.clone(),
         output: args.output.clone(),
         speed_rpm: rpm,

@@ -1,0 +1,364 @@
+//! Nonlinear time response of a spindle: case files, the bearing nonlinearity for the
+//! Newmark integrator, and the outputs (CSV, NPY, JSON summary).
+//!
+//! The equation of motion at constant spin speed `w` is
+//! `M x'' + (C_s + C_c + w G) x' + (K_s [- w^2 M_C]) x + T^T f_B(T x + d_0, t) = F_pre + F_u(t)`
+//! with `K_s` the structure without bearings, `T` the map to the bearings' relative
+//! displacements, `d_0` the rigid preload offsets, `f_B` the Jones bearing forces
+//! evaluated with the balls at their cage-kinematics azimuths and the defects at theirs,
+//! `F_pre` the preload springs' forces and `F_u` the rotating unbalance.
+//!
+//! Damping: a model with Rayleigh damping uses it as is. A modal damping ratio `zeta`
+//! (a dense matrix in modal form) is replaced in the time simulation by the Rayleigh
+//! damping that gives `zeta` exactly at the first two bending modes of the linearised
+//! system (`alpha = 2 zeta w1 w2 / (w1 + w2)`, `beta = 2 zeta / (w1 + w2)`), so that the
+//! integration matrix stays sparse; the summary reports the two frequencies used.
+//!
+//! Start: the static preloaded equilibrium at the speed plus the steady-state response
+//! of the linearised system to the unbalance, so that no start-up transient pollutes the
+//! signal.
+
+use std::path::Path;
+use std::time::Instant;
+
+use newmark::Integrator;
+
+use crate::catalogue::Catalogue;
+use crate::error::{Context, Result};
+use crate::model::Model;
+use crate::system::{BearingLaw, SpindleSystem};
+
+mod case;
+mod forces;
+mod linear;
+mod output;
+mod prepare;
+
+pub use case::{CaseSpec, DEFAULT_DEFECT_DEPTH, DefectSpec, OutputSpec, UnbalanceSpec};
+pub use forces::BearingForces;
+pub use output::{
+    OUTPUT_FILES, Response, Summary, WriteHook, npy_bytes, recover_outputs, write_outputs, write_outputs_with,
+};
+use prepare::Quantity;
+
+/// Smallest time step accepted (s): 1 ns. Below it `K dt^2 / M` of the lowest flexible
+/// modes of a spindle (100 Hz and up) falls to ~1e-13, a thousand round-offs: the
+/// integration matrix `M / (beta dt^2) + ... + K` loses the stiffness and is numerically
+/// singular.
+pub const MIN_DT: f64 = 1e-9;
+/// Most time steps of one run: 1e8 (about 8 hours at 0.3 ms per step).
+pub const MAX_STEPS: f64 = 1e8;
+/// Most values in the output table (rows x columns): 1e8, 800 MB in memory (plus the
+/// files, written as streams).
+pub const MAX_OUTPUT_VALUES: f64 = 1e8;
+/// Steps per period of the highest mode of interest below which a warning is given.
+pub const MIN_STEPS_PER_PERIOD: f64 = 10.0;
+/// Steps per defect passage below which a warning is given.
+pub const MIN_STEPS_PER_DEFECT: f64 = 5.0;
+
+/// Options of a run.
+#[derive(Default)]
+pub struct RunOptions {
+    /// Override of the case's duration (s).
+    pub duration: Option<f64>,
+    /// Override of the case's time step (s).
+    pub dt: Option<f64>,
+    /// Progress callback: fraction done in [0, 1].
+    pub progress: Option<Box<dyn FnMut(f64)>>,
+}
+
+/// An unbalance force on the model: `F_y = F cos(s w t + phase)` on DOF `dof_y`,
+/// `F_z = F sin(s w t + phase)` on `dof_z`, `s` the spin direction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UnbalanceLoad {
+    /// Global index of the uy DOF.
+    pub dof_y: usize,
+    /// Global index of the uz DOF.
+    pub dof_z: usize,
+    /// Force amplitude (N).
+    pub force: f64,
+    /// Phase at t = 0 (rad, from +y towards +z).
+    pub phase: f64,
+}
+
+/// A prepared time simulation: the system at its static preloaded state, the integrator
+/// with its one factorisation, the initial state; [`Simulation::step`] advances it,
+/// [`Simulation::run`] runs it to the end and collects the outputs.
+pub struct Simulation {
+    integ: Integrator,
+    state: newmark::State,
+    nl: BearingForces,
+    f_pre: Vec<f64>,
+    unbalance: Vec<UnbalanceLoad>,
+    s_dir: f64,
+    w_abs: f64,
+    fbuf: Vec<f64>,
+    taps: Vec<(usize, Quantity)>,
+    hist: Vec<usize>,
+    contact_loads: bool,
+    m_dim: usize,
+    nsteps: usize,
+    dec: usize,
+    done: usize,
+    columns: Vec<String>,
+    data: Vec<f64>,
+    iters: usize,
+    max_it: usize,
+    max_res: f64,
+    run_time: f64,
+    summary: Summary,
+    /// The case's defects, named for errors of the ball equilibria.
+    defects_hint: String,
+}
+
+/// Runs a case to the end: [`Simulation::new`] then [`Simulation::run`].
+pub fn run_case(case: &CaseSpec, case_path: &Path, catalogue: &Catalogue, mut opts: RunOptions) -> Result<Response> {
+    let progress = opts.progress.take();
+    Simulation::new(case, case_path, catalogue, &opts)?.run(progress)
+}
+
+impl Simulation {
+    /// Prepares a case: `case_path` locates the model file (relative paths are relative
+    /// to it).
+    ///
+    /// Phases ([`prepare`]): the time grid, the case's points on the model, the system,
+    /// the defects, the static state, the warnings, the damping fit, the integrator, the
+    /// start state, the output columns.
+    pub fn new(case: &CaseSpec, case_path: &Path, catalogue: &Catalogue, opts: &RunOptions) -> Result<Simulation> {
+        let model_path = prepare::model_path(case, case_path);
+        let mut model = Model::load(&model_path)?;
+        if let Some(s) = case.spin_direction {
+            model.spec.spin_direction = s;
+        }
+        let grid = prepare::time_grid(case, opts)?;
+        let (probes, unb_points) = prepare::case_points(&model, case)?;
+        let extra: Vec<_> = probes.iter().map(|p| p.at).chain(unb_points.iter().map(|u| u.0)).collect();
+        let mut sys = SpindleSystem::build(&model, catalogue, &extra)?;
+        sys.check_speed(case.speed_rpm, "speed_rpm")?;
+        let omega = sys.omega_from_rpm(case.speed_rpm);
+        let (s_dir, w_abs) = (model.spec.spin_direction.sign(), omega.abs());
+        let defects = prepare::defects(&sys, case)?;
+        let hist: Vec<usize> = (case.stiffness_history.iter().enumerate())
+            .map(|(i, n)| prepare::bearing_index(&sys, n, &format!("stiffness_history[{i}]")))
+            .collect::<Result<_>>()?;
+        let unbalance: Vec<UnbalanceLoad> = (case.unbalance.iter().zip(&unb_points))
+            .map(|(u, (p, phase))| {
+                let force =
+                    u.force.unwrap_or_else(|| u.mass.unwrap_or(0.0) * u.eccentricity.unwrap_or(0.0) * w_abs * w_abs);
+                Ok(UnbalanceLoad {
+                    dof_y: sys.dof(p, fe_core::Dof::Uy)?,
+                    dof_z: sys.dof(p, fe_core::Dof::Uz)?,
+                    force,
+                    phase: *phase,
+                })
+            })
+            .collect::<Result<_>>()?;
+
+        let st = sys.solve_static(omega)?;
+        let mats = sys.fe.assemble()?;
+        let lin_t = mats.at_speed(omega, model.spec.centrifugal_softening); // with bearing tangents
+        let warnings = prepare::warnings(&sys, &mats.at_speed(0.0, false), case, &grid, omega)?;
+        let (alpha, beta, fit) = prepare::rayleigh(&mut sys, omega)?;
+        let integ = prepare::integrator(&mut sys, &lin_t, omega, (alpha, beta), grid.dt, case.hht_alpha)?;
+        let f_pre = sys.static_load();
+        let (x0, v0) = prepare::start_state(&st, &lin_t, (alpha, beta), &unbalance, s_dir, w_abs)?;
+        let (columns, taps) = prepare::columns(&sys, case, &probes, &hist, grid.nsteps / case.decimation)?;
+
+        let summary = Summary {
+            case: case.name.clone(),
+            model: model_path.display().to_string(),
+            speed_rpm: case.speed_rpm,
+            spin_direction: s_dir,
+            dt: grid.dt,
+            duration: grid.nsteps as f64 * grid.dt,
+            steps: 0,
+            samples: 0,
+            sample_rate_hz: 1.0 / (grid.dt * case.decimation as f64),
+            newton_iterations: 0,
+            max_newton_iterations: 0,
+            max_residual: 0.0,
+            run_time_s: 0.0,
+            real_time_factor: 0.0,
+            n_dof: sys.n_dof(),
+            rayleigh: (alpha, beta),
+            rayleigh_fit_hz: fit,
+            columns: columns.clone(),
+            bearing_frequencies_hz: bearing_frequencies(&sys, &defects, &hist, w_abs),
+            static_bearing_forces: sys.bearings.iter().map(|b| b.name.clone()).zip(st.forces.iter().copied()).collect(),
+            noise: case.noise.clone(),
+            slip: case.slip.clone(),
+            warnings,
+        };
+        let m_dim = 5 * sys.bearings.len();
+        let n = sys.n_dof();
+        let cage_phase = case.cage_phase_deg.to_radians();
+        let mut nl = BearingForces::new(sys, omega, cage_phase, defects);
+        if let Some(slip) = &case.slip {
+            nl.set_slip(slip, cage_phase, grid.nsteps as f64 * grid.dt);
+        }
+        let mut f0 = vec![0.0; n];
+        fill_force(&f_pre, &unbalance, s_dir, w_abs, 0.0, &mut f0);
+        let state = integ.initial_state(&x0, &v0, 0.0, &f0, &mut nl)?;
+        Ok(Simulation {
+            integ,
+            state,
+            nl,
+            f_pre,
+            unbalance,
+            s_dir,
+            w_abs,
+            fbuf: vec![0.0; n],
+            taps,
+            hist,
+            contact_loads: case.contact_loads,
+            m_dim,
+            nsteps: grid.nsteps,
+            dec: case.decimation,
+            done: 0,
+            data: Vec::with_capacity((grid.nsteps / case.decimation + 1) * columns.len()),
+            columns,
+            defects_hint: case
+                .defects
+                .iter()
+                .enumerate()
+                .map(|(i, d)| format!("defects[{i}] ({} m on {})", d.length, d.bearing))
+                .collect::<Vec<_>>()
+                .join(", "),
+            iters: 0,
+            max_it: 0,
+            max_res: 0.0,
+            run_time: 0.0,
+            summary,
+        })
+    }
+
+    /// `F(t)`: preload springs plus the rotating unbalances.
+    fn fill_force(&self, t: f64, out: &mut [f64]) {
+        fill_force(&self.f_pre, &self.unbalance, self.s_dir, self.w_abs, t, out);
+    }
+
+    /// Warnings about the inputs (also in the summary).
+    pub fn warnings(&self) -> &[String] {
+        &self.summary.warnings
+    }
+
+    /// Steps still to run.
+    pub fn remaining(&self) -> usize {
+        self.nsteps - self.done
+    }
+
+    /// The current state.
+    pub fn state(&self) -> &newmark::State {
+        &self.state
+    }
+
+    /// Advances one step (recording every `decimation`-th); allocation-free apart from
+    /// the growth of the output table.
+    pub fn step(&mut self) -> Result<newmark::StepInfo> {
+        let t1 = (self.done + 1) as f64 * self.integ.dt();
+        let mut fbuf = std::mem::take(&mut self.fbuf);
+        self.fill_force(t1, &mut fbuf);
+        let info = self.integ.step(&mut self.state, &fbuf, &mut self.nl);
+        self.fbuf = fbuf;
+        let info = match info {
+            Ok(i) => i,
+            Err(e) if self.defects_hint.is_empty() => return Err(e.into()),
+            Err(e) => {
+                let hint = &self.defects_hint;
+                return Err(e)
+                    .context_with(|| format!("time step failed with {hint}: shorten or flatten them, or lower dt"));
+            }
+        };
+        self.done += 1;
+        self.iters += info.iterations;
+        self.max_it = self.max_it.max(info.iterations);
+        self.max_res = self.max_res.max(info.residual);
+        if self.done.is_multiple_of(self.dec) {
+            self.record();
+        }
+        Ok(info)
+    }
+
+    fn record(&mut self) {
+        let st = &self.state;
+        self.data.push(st.t);
+        for &(i, q) in &self.taps {
+            self.data.push(match q {
+                Quantity::Displacement => st.x[i],
+                Quantity::Velocity => st.v[i],
+                Quantity::Acceleration => st.a[i],
+            });
+        }
+        for &b in &self.hist {
+            let k = 5 * b + 1;
+            self.data.push(st.jac[k + k * self.m_dim]);
+        }
+        if self.contact_loads {
+            for b in 0..self.m_dim / 5 {
+                for ball in &self.nl.output(b).balls {
+                    self.data.push(ball.q_inner);
+                }
+            }
+        }
+    }
+
+    /// Runs the remaining steps and returns the outputs; `progress(fraction)` is called
+    /// about 200 times.
+    pub fn run(mut self, mut progress: Option<Box<dyn FnMut(f64)>>) -> Result<Response> {
+        let chunk = (self.nsteps / 200).max(1);
+        let t0 = Instant::now();
+        while self.done < self.nsteps {
+            self.step()?;
+            if self.done.is_multiple_of(chunk)
+                && let Some(p) = progress.as_mut()
+            {
+                p(self.done as f64 / self.nsteps as f64);
+            }
+        }
+        self.run_time += t0.elapsed().as_secs_f64();
+        if let Some(noise) = self.summary.noise.clone() {
+            // t, then (disp, vel, acc) per probe, then the bearing columns
+            let mut kinds = vec![0u8];
+            kinds.extend(self.taps.iter().map(|&(_, q)| if q == Quantity::Acceleration { 2 } else { 1 }));
+            kinds.resize(self.columns.len(), 0);
+            noise.apply(&mut self.data, &kinds, self.summary.sample_rate_hz);
+        }
+        let mut summary = self.summary;
+        summary.steps = self.done;
+        summary.samples = self.data.len() / self.columns.len();
+        summary.newton_iterations = self.iters;
+        summary.max_newton_iterations = self.max_it;
+        summary.max_residual = self.max_res;
+        summary.run_time_s = self.run_time;
+        summary.real_time_factor = self.done as f64 * summary.dt / self.run_time.max(1e-12);
+        Ok(Response { columns: self.columns, data: self.data, summary })
+    }
+}
+
+/// `F(t)` = preload forces `f_pre` plus the unbalances turning as `s w t + phase`.
+fn fill_force(f_pre: &[f64], unb: &[UnbalanceLoad], s_dir: f64, w_abs: f64, t: f64, out: &mut [f64]) {
+    out.copy_from_slice(f_pre);
+    for u in unb {
+        let a = s_dir * w_abs * t + u.phase;
+        out[u.dof_y] += u.force * a.cos();
+        out[u.dof_z] += u.force * a.sin();
+    }
+}
+
+/// Characteristic frequencies (Hz) of each Jones bearing with defects or a stiffness
+/// history.
+fn bearing_frequencies(
+    sys: &SpindleSystem,
+    defects: &[Vec<bearing_jones::Defect>],
+    hist: &[usize],
+    w_abs: f64,
+) -> Vec<(String, bearing_kinematics::FaultFrequencies)> {
+    let fr = w_abs / (2.0 * std::f64::consts::PI);
+    (sys.bearings.iter().enumerate())
+        .filter(|(b, _)| !defects[*b].is_empty() || hist.contains(b))
+        .filter_map(|(_, s)| match &s.law {
+            BearingLaw::Jones(brg) => Some((s.name.clone(), brg.kinematics().frequencies(fr))),
+            BearingLaw::Linear(_) => None,
+        })
+        .collect()
+}
