@@ -246,51 +246,7 @@ pub fn rows(ctx: &Ctx) -> Result<Vec<Row>> {
             "finite signals",
             acc.iter().chain(&kyy).all(|v| v.is_finite()),
         ));
-        // ---- diagnosis of the nose acceleration, on every prefix of the record -------
-        let opts = diagnosis_options(run.variant);
-        let mut d_full = None;
-        for &dur in DIAGNOSIS_DURATIONS.iter().filter(|&&d| d <= s.duration + 0.5 / fs) {
-            let n = ((dur * fs).round() as usize).min(acc.len());
-            let d = diag::identify(&acc[..n], fs, &geom, fr, &opts)?;
-            // A measured-looking 0.2 s record of the combined case cannot show its inner
-            // race: at df = 5 Hz the inner family's fi - 2fr sideband lies 5.7 Hz (1.1
-            // bins) from BPFO, and the slip smears its fi + 2fr one into the noise; from
-            // 0.5 s on both families are found. That row asks for the right verdict and
-            // no family outside the case, and says so.
-            let limit = run.variant.measured && run.expected.len() > 1 && dur < 0.5;
-            let mut present: Vec<String> =
-                d.families.iter().filter(|f| f.present).map(|f| format!("{:?} ({:.3e})", f.family, f.score)).collect();
-            present.extend(
-                d.also_present.iter().map(|a| {
-                    format!("{:?} ({:.3e}, band {:.0}-{:.0} Hz)", a.family, a.score, a.band.lo_hz, a.band.hi_hz)
-                }),
-            );
-            rows.push(Row::check(
-                format!("{} [{}, {dur} s]: envelope diagnosis of the nose y acceleration", run.name, run.variant.tag),
-                format!(
-                    "verdict {}, band {:.0}-{:.0} Hz ({:?}), families present: [{}]",
-                    d.verdict,
-                    d.band.lo_hz,
-                    d.band.hi_hz,
-                    d.band_source,
-                    present.join(", ")
-                ),
-                if limit {
-                    format!(
-                        "one of {:?}, no other fault family (resolution limit at 0.2 s with slip, see the report)",
-                        run.expected.iter().map(|v| v.to_string()).collect::<Vec<_>>()
-                    )
-                } else {
-                    format!(
-                        "{:?}, no other fault family",
-                        run.expected.iter().map(|v| v.to_string()).collect::<Vec<_>>()
-                    )
-                },
-                if limit { diagnosis_ok_one_of(&d, run.expected) } else { diagnosis_ok(&d, run.expected) },
-            ));
-            d_full = Some(d);
-        }
-        let d = d_full.ok_or_else(|| anyhow!("{}: record shorter than 0.2 s", run.name))?;
+        let d = diagnosis_rows(run, &acc, fs, &geom, fr, &mut rows)?;
         if run.variant != PLAIN {
             if run.variant.measured {
                 measured_figures(ctx, run, &t, &acc, &d)?;
@@ -303,98 +259,176 @@ pub fn rows(ctx: &Ctx) -> Result<Vec<Row>> {
         if run.name == "outer" {
             orbit(ctx, r)?;
         }
-        // ---- stiffness history ---------------------------------------------------------
-        let (kmin, kmax) = kyy.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
-        let drops = drop_times(&t, &kyy);
-        let period =
-            if drops.len() > 2 { (drops[drops.len() - 1] - drops[0]) / (drops.len() - 1) as f64 } else { f64::NAN };
-        match run.name {
-            "outer" => {
-                // one drop per ball over the defect: period 1/BPFO. Drop times are resolved
-                // to one sample (20 us) over ~30 periods: 0.5 % is several times that.
-                rows.push(
-                    Row::rel("outer: B1 stiffness drop rate from drop times (Hz) vs BPFO", 1.0 / period, ff.bpfo, 5e-3)
-                        .consistency(),
-                );
-                // the harmonic-sum estimate resolves ~df/10 = 0.5 Hz at 0.2 s: 0.5 %
-                let rate = pulse_rate(&t, &kyy, 50.0, 400.0);
-                rows.push(
-                    Row::rel("outer: B1 stiffness pulse rate, harmonic sum (Hz) vs BPFO", rate, ff.bpfo, 5e-3)
-                        .consistency(),
-                );
-                rows.push(Row::info(
-                    "outer: B1 radial stiffness range (N/m)",
-                    format!("{kmin:.3e} .. {kmax:.3e} (drop {:.1} %)", 100.0 * (1.0 - kmin / kmax)),
-                    "paper Fig. 10: 1.05e8 .. 1.25e8 (16 % drop); the Jones model at the paper's 10 um per bearing is ~2.7x stiffer (see ARCHITECTURE.md)",
-                ));
-            }
-            "inner" => {
-                // the drops are modulated by the defect's turning azimuth (k_yy sees a drop
-                // at azimuth phi as cos^2 phi): counting misses the shallow ones, the
-                // harmonic sum does not (resolution df/10 = 0.5 Hz at 0.2 s: 0.5 %)
-                let rate = pulse_rate(&t, &kyy, 50.0, 400.0);
-                rows.push(
-                    Row::rel("inner: B1 stiffness pulse rate, harmonic sum (Hz) vs BPFI", rate, ff.bpfi, 5e-3)
-                        .consistency(),
-                );
-                // the drop depth changes with the defect's position in the rotating load
-                let depths = drop_depths(&t, &kyy, &drops);
-                let (dmin, dmax) = depths.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
-                rows.push(Row::check(
-                    "inner: B1 stiffness drops vary with the rotating load",
-                    format!("drop depths {dmin:.3e} .. {dmax:.3e} N/m over {} drops", depths.len()),
-                    "not all the same (paper Fig. 13)",
-                    depths.len() > 3 && dmax > 1.05 * dmin,
-                ));
-            }
-            "healthy" => {
-                let spec = diag::amplitude_spectrum(&acc, fs, Window::Hann, true)?;
-                let peak = spec.peaks(1, 2.0, 0.5 * fs).first().copied();
-                let f_peak = peak.map_or(f64::NAN, |p| p.hz);
-                // the unbalance line dominates; resolution fs/N (2-5 Hz)
-                rows.push(Row::check(
-                    "healthy: strongest line of the nose acceleration is the shaft rate",
-                    format!("{f_peak:.2} Hz"),
-                    format!("fr = {fr:.2} Hz +/- {:.1} Hz (resolution)", spec.df),
-                    (f_peak - fr).abs() <= spec.df,
-                ));
-                rows.push(Row::check(
-                    "healthy: B1 radial stiffness range (N/m)",
-                    format!(
-                        "{kmin:.4e} .. {kmax:.4e} (ripple {:.2} % from the discrete balls)",
-                        100.0 * (1.0 - kmin / kmax)
-                    ),
-                    "no defect drops (ripple < 2 %)",
-                    kmax > 0.0 && 1.0 - kmin / kmax < 0.02,
-                ));
-            }
-            _ => {}
-        }
+        stiffness_rows(run.name, &t, &acc, &kyy, fs, &ff, &mut rows)?;
         figures(ctx, run.name, &t, &acc, &kyy, fs, &d, &ff)?;
     }
-    if !table.is_empty() {
-        let dur = runs.iter().find(|r| r.variant == PLAIN).map_or(0.0, |r| r.resp.summary.duration);
-        ctx.section(
-            "paper",
-            format!(
-                "### The paper's envelope lines, side by side\n\n\
-                 Each line the paper names in section 5, at the frequency it prints, at the frequency its own \
-                 Table 1 gives (the B7010C at 1000 rpm, nominal contact angle), and the local maximum of the \
-                 simulated squared-envelope spectrum nearest to the Table 1 value ({dur} s record, dt 10 us, \
-                 the band the diagnosis chose; amplitude relative to the strongest line below 700 Hz). The \
-                 printed 152/198 Hz are not reproduced by Table 1's own data; the simulation sits on Table 1.\n\n\
-                 | line | case | paper (Hz) | Table 1 (Hz) | simulation (Hz) | relative amplitude |\n\
-                 |---|---|---|---|---|---|\n{}\n\n\
-                 The front bearing's radial stiffness: the paper's Fig. 10 spans 1.05-1.25e8 N/m. With Jones' \
-                 model and the 10 um per bearing reading of the preload, B1 is about 2.7 times stiffer \
-                 (the rows above, and ARCHITECTURE.md, 'Known deviations'); a lone B7010C reaches 1.15e8 N/m \
-                 at about 2 um (bearing group). The defect signatures (drops at BPFO, BPFI modulated by the \
-                 defect's azimuth) do not depend on that level.",
-                table.join("\n")
-            ),
-        );
-    }
+    paper_table(ctx, &runs, &table);
     Ok(rows)
+}
+
+/// The diagnosis rows of one run, on every prefix of its record; returns the diagnosis
+/// of the longest.
+fn diagnosis_rows(
+    run: &Run,
+    acc: &[f64],
+    fs: f64,
+    geom: &bearing_kinematics::KinematicGeometry,
+    fr: f64,
+    rows: &mut Vec<Row>,
+) -> Result<diag::Diagnosis> {
+    let s = &run.resp.summary;
+    // ---- diagnosis of the nose acceleration, on every prefix of the record -------
+    let opts = diagnosis_options(run.variant);
+    let mut d_full = None;
+    for &dur in DIAGNOSIS_DURATIONS.iter().filter(|&&d| d <= s.duration + 0.5 / fs) {
+        let n = ((dur * fs).round() as usize).min(acc.len());
+        let d = diag::identify(&acc[..n], fs, &geom, fr, &opts)?;
+        // A measured-looking 0.2 s record of the combined case cannot show its inner
+        // race: at df = 5 Hz the inner family's fi - 2fr sideband lies 5.7 Hz (1.1
+        // bins) from BPFO, and the slip smears its fi + 2fr one into the noise; from
+        // 0.5 s on both families are found. That row asks for the right verdict and
+        // no family outside the case, and says so.
+        let limit = run.variant.measured && run.expected.len() > 1 && dur < 0.5;
+        let mut present: Vec<String> =
+            d.families.iter().filter(|f| f.present).map(|f| format!("{:?} ({:.3e})", f.family, f.score)).collect();
+        present.extend(
+            d.also_present.iter().map(|a| {
+                format!("{:?} ({:.3e}, band {:.0}-{:.0} Hz)", a.family, a.score, a.band.lo_hz, a.band.hi_hz)
+            }),
+        );
+        rows.push(Row::check(
+            format!("{} [{}, {dur} s]: envelope diagnosis of the nose y acceleration", run.name, run.variant.tag),
+            format!(
+                "verdict {}, band {:.0}-{:.0} Hz ({:?}), families present: [{}]",
+                d.verdict,
+                d.band.lo_hz,
+                d.band.hi_hz,
+                d.band_source,
+                present.join(", ")
+            ),
+            if limit {
+                format!(
+                    "one of {:?}, no other fault family (resolution limit at 0.2 s with slip, see the report)",
+                    run.expected.iter().map(|v| v.to_string()).collect::<Vec<_>>()
+                )
+            } else {
+                format!(
+                    "{:?}, no other fault family",
+                    run.expected.iter().map(|v| v.to_string()).collect::<Vec<_>>()
+                )
+            },
+            if limit { diagnosis_ok_one_of(&d, run.expected) } else { diagnosis_ok(&d, run.expected) },
+        ));
+        d_full = Some(d);
+    }
+    d_full.ok_or_else(|| anyhow!("{}: record shorter than 0.2 s", run.name))
+}
+
+/// The stiffness-history (and healthy-spectrum) rows of a plain run.
+fn stiffness_rows(
+    name: &str,
+    t: &[f64],
+    acc: &[f64],
+    kyy: &[f64],
+    fs: f64,
+    ff: &bearing_kinematics::FaultFrequencies,
+    rows: &mut Vec<Row>,
+) -> Result<()> {
+    let fr = ff.shaft;
+    // ---- stiffness history ---------------------------------------------------------
+    let (kmin, kmax) = kyy.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+    let drops = drop_times(&t, &kyy);
+    let period =
+        if drops.len() > 2 { (drops[drops.len() - 1] - drops[0]) / (drops.len() - 1) as f64 } else { f64::NAN };
+    match name {
+        "outer" => {
+            // one drop per ball over the defect: period 1/BPFO. Drop times are resolved
+            // to one sample (20 us) over ~30 periods: 0.5 % is several times that.
+            rows.push(
+                Row::rel("outer: B1 stiffness drop rate from drop times (Hz) vs BPFO", 1.0 / period, ff.bpfo, 5e-3)
+                    .consistency(),
+            );
+            // the harmonic-sum estimate resolves ~df/10 = 0.5 Hz at 0.2 s: 0.5 %
+            let rate = pulse_rate(&t, &kyy, 50.0, 400.0);
+            rows.push(
+                Row::rel("outer: B1 stiffness pulse rate, harmonic sum (Hz) vs BPFO", rate, ff.bpfo, 5e-3)
+                    .consistency(),
+            );
+            rows.push(Row::info(
+                "outer: B1 radial stiffness range (N/m)",
+                format!("{kmin:.3e} .. {kmax:.3e} (drop {:.1} %)", 100.0 * (1.0 - kmin / kmax)),
+                "paper Fig. 10: 1.05e8 .. 1.25e8 (16 % drop); the Jones model at the paper's 10 um per bearing is ~2.7x stiffer (see ARCHITECTURE.md)",
+            ));
+        }
+        "inner" => {
+            // the drops are modulated by the defect's turning azimuth (k_yy sees a drop
+            // at azimuth phi as cos^2 phi): counting misses the shallow ones, the
+            // harmonic sum does not (resolution df/10 = 0.5 Hz at 0.2 s: 0.5 %)
+            let rate = pulse_rate(&t, &kyy, 50.0, 400.0);
+            rows.push(
+                Row::rel("inner: B1 stiffness pulse rate, harmonic sum (Hz) vs BPFI", rate, ff.bpfi, 5e-3)
+                    .consistency(),
+            );
+            // the drop depth changes with the defect's position in the rotating load
+            let depths = drop_depths(&t, &kyy, &drops);
+            let (dmin, dmax) = depths.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
+            rows.push(Row::check(
+                "inner: B1 stiffness drops vary with the rotating load",
+                format!("drop depths {dmin:.3e} .. {dmax:.3e} N/m over {} drops", depths.len()),
+                "not all the same (paper Fig. 13)",
+                depths.len() > 3 && dmax > 1.05 * dmin,
+            ));
+        }
+        "healthy" => {
+            let spec = diag::amplitude_spectrum(&acc, fs, Window::Hann, true)?;
+            let peak = spec.peaks(1, 2.0, 0.5 * fs).first().copied();
+            let f_peak = peak.map_or(f64::NAN, |p| p.hz);
+            // the unbalance line dominates; resolution fs/N (2-5 Hz)
+            rows.push(Row::check(
+                "healthy: strongest line of the nose acceleration is the shaft rate",
+                format!("{f_peak:.2} Hz"),
+                format!("fr = {fr:.2} Hz +/- {:.1} Hz (resolution)", spec.df),
+                (f_peak - fr).abs() <= spec.df,
+            ));
+            rows.push(Row::check(
+                "healthy: B1 radial stiffness range (N/m)",
+                format!(
+                    "{kmin:.4e} .. {kmax:.4e} (ripple {:.2} % from the discrete balls)",
+                    100.0 * (1.0 - kmin / kmax)
+                ),
+                "no defect drops (ripple < 2 %)",
+                kmax > 0.0 && 1.0 - kmin / kmax < 0.02,
+            ));
+        }
+        _ => {}
+    }
+    Ok(())
+}
+
+/// The report's side-by-side table of the paper's lines.
+fn paper_table(ctx: &Ctx, runs: &[Run], table: &[String]) {
+if !table.is_empty() {
+    let dur = runs.iter().find(|r| r.variant == PLAIN).map_or(0.0, |r| r.resp.summary.duration);
+    ctx.section(
+        "paper",
+        format!(
+            "### The paper's envelope lines, side by side\n\n\
+             Each line the paper names in section 5, at the frequency it prints, at the frequency its own \
+             Table 1 gives (the B7010C at 1000 rpm, nominal contact angle), and the local maximum of the \
+             simulated squared-envelope spectrum nearest to the Table 1 value ({dur} s record, dt 10 us, \
+             the band the diagnosis chose; amplitude relative to the strongest line below 700 Hz). The \
+             printed 152/198 Hz are not reproduced by Table 1's own data; the simulation sits on Table 1.\n\n\
+             | line | case | paper (Hz) | Table 1 (Hz) | simulation (Hz) | relative amplitude |\n\
+             |---|---|---|---|---|---|\n{}\n\n\
+             The front bearing's radial stiffness: the paper's Fig. 10 spans 1.05-1.25e8 N/m. With Jones' \
+             model and the 10 um per bearing reading of the preload, B1 is about 2.7 times stiffer \
+             (the rows above, and ARCHITECTURE.md, 'Known deviations'); a lone B7010C reaches 1.15e8 N/m \
+             at about 2 um (bearing group). The defect signatures (drops at BPFO, BPFI modulated by the \
+             defect's azimuth) do not depend on that level.",
+            table.join("\n")
+        ),
+    );
+}
 }
 
 /// The paper's named lines for the outer (fo, 2fo, 3fo, fr) or inner (fi, fi +- 2fr,

@@ -28,6 +28,16 @@ fn frf_args(ctx: &Ctx, model: &str) -> cli::frf::Args {
 
 /// The rows.
 pub fn rows(ctx: &Ctx) -> Result<Vec<Row>> {
+    let (mut rows, frf) = linear_rows(ctx)?;
+    fig_frf(ctx, &frf)?;
+    jones_figures(ctx)?;
+    rows.extend(jones_rows(ctx)?);
+    rows.extend(model_error_rows(ctx)?);
+    Ok(rows)
+}
+
+/// The linear reference spindle against the independent computation and the paper.
+fn linear_rows(ctx: &Ctx) -> Result<(Vec<Row>, cli::frf::FrfReport)> {
     let mut rows = Vec::new();
     // ---- linear reference spindle vs the independent computation ---------------------
     let refj: serde_json::Value = serde_json::from_str(
@@ -90,9 +100,13 @@ pub fn rows(ctx: &Ctx) -> Result<Vec<Row>> {
         ));
         let _ = k;
     }
-    fig_frf(ctx, &frf)?;
-    jones_figures(ctx)?;
 
+    Ok((rows, frf))
+}
+
+/// The Jones reference spindle: static state under each preload reading, whirl order.
+fn jones_rows(ctx: &Ctx) -> Result<Vec<Row>> {
+    let mut rows = Vec::new();
     // ---- Jones reference spindle -------------------------------------------------------
     let cat = Catalogue::builtin();
     let spec = Model::load(&ctx.data("spindles/reference.toml"))?;
@@ -147,6 +161,12 @@ pub fn rows(ctx: &Ctx) -> Result<Vec<Row>> {
         _ => Row::check("Jones reference at 20 krpm: whirl pair", "no forward/backward pair found", "a pair", false),
     });
 
+    Ok(rows)
+}
+
+/// Model-file errors name the field.
+fn model_error_rows(ctx: &Ctx) -> Result<Vec<Row>> {
+    let mut rows = Vec::new();
     // ---- model-file errors -----------------------------------------------------------------
     let text = std::fs::read_to_string(ctx.data("spindles/reference-linear.toml"))?;
     let bad = [

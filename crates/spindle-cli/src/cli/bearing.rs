@@ -249,28 +249,29 @@ fn flag_and_value(field: &str, delta: &[f64; 5]) -> String {
     }
 }
 
-/// Computes the bearing state of `spindle bearing` (what `--json` prints); errors name
-/// the flag, the value and the admissible range.
-pub fn report(args: &Args) -> anyhow::Result<BearingReport> {
-    let cat = super::common::load_catalogue(args.catalogue.as_deref())?;
-    let entry = cat.get(&args.bearing_type)?;
-    let t = entry.jones_type().with_context(|| format!("--type {}", args.bearing_type))?;
-    let bearing = Bearing::new(&t, 1.0, args.control).with_context(|| format!("--type {}", args.bearing_type))?;
-    let mut warnings = Vec::new();
+/// The operating point of the flags, checked: the speed against the bearing's
+/// admissible range (a warning above its limiting speed) and the angles. Returns it with
+/// the limiting speed (rpm).
+fn operating_point(
+    args: &Args,
+    bearing: &Bearing,
+    name: &str,
+    warnings: &mut Vec<String>,
+) -> anyhow::Result<(OperatingPoint, f64)> {
     let to_rpm = 30.0 / PI;
     let (lim_rpm, max_rpm) = (bearing.limiting_speed() * to_rpm, bearing.max_speed() * to_rpm);
     if !(args.speed.is_finite() && args.speed >= 0.0) {
         bail!(
             "--speed {}: the speed must be finite and >= 0 rpm, at most {max_rpm:.0} rpm for {} (it is a magnitude: a bearing's state does not depend on the spin direction)",
             args.speed,
-            t.name
+            name
         );
     }
     if args.speed > max_rpm {
         bail!(
             "--speed {}: outside the admissible range 0 to {max_rpm:.0} rpm for {}, twice its limiting speed {lim_rpm:.0} rpm (n d_m = {:.1e} mm/min): no ball bearing runs faster",
             args.speed,
-            t.name,
+            name,
             bearing_jones::LIMITING_SPEED_FACTOR
         );
     }
@@ -278,7 +279,7 @@ pub fn report(args: &Args) -> anyhow::Result<BearingReport> {
         warnings.push(format!(
             "--speed {}: above the limiting speed {lim_rpm:.0} rpm of {} (n d_m = {:.1e} mm/min), where cage and lubrication, which the model does not describe, limit the bearing",
             args.speed,
-            t.name,
+            name,
             bearing_jones::LIMITING_SPEED_FACTOR
         ));
     }
@@ -292,6 +293,18 @@ pub fn report(args: &Args) -> anyhow::Result<BearingReport> {
         cage_angle: args.cage_angle.to_radians(),
         shaft_angle: args.shaft_angle.to_radians(),
     };
+    Ok((op, lim_rpm))
+}
+
+/// Computes the bearing state of `spindle bearing` (what `--json` prints); errors name
+/// the flag, the value and the admissible range.
+pub fn report(args: &Args) -> anyhow::Result<BearingReport> {
+    let cat = super::common::load_catalogue(args.catalogue.as_deref())?;
+    let entry = cat.get(&args.bearing_type)?;
+    let t = entry.jones_type().with_context(|| format!("--type {}", args.bearing_type))?;
+    let bearing = Bearing::new(&t, 1.0, args.control).with_context(|| format!("--type {}", args.bearing_type))?;
+    let mut warnings = Vec::new();
+    let (op, lim_rpm) = operating_point(args, &bearing, &t.name, &mut warnings)?;
     bearing.validate_defects(&args.defect).context("--defect")?;
     let (uy, uz) = args.radial.unwrap_or((0.0, 0.0));
     let (ry, rz) = args.tilt.unwrap_or((0.0, 0.0));
