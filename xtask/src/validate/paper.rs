@@ -292,9 +292,9 @@ fn diagnosis_rows(
         let mut present: Vec<String> =
             d.families.iter().filter(|f| f.present).map(|f| format!("{:?} ({:.3e})", f.family, f.score)).collect();
         present.extend(
-            d.also_present.iter().map(|a| {
-                format!("{:?} ({:.3e}, band {:.0}-{:.0} Hz)", a.family, a.score, a.band.lo_hz, a.band.hi_hz)
-            }),
+            d.also_present
+                .iter()
+                .map(|a| format!("{:?} ({:.3e}, band {:.0}-{:.0} Hz)", a.family, a.score, a.band.lo_hz, a.band.hi_hz)),
         );
         rows.push(Row::check(
             format!("{} [{}, {dur} s]: envelope diagnosis of the nose y acceleration", run.name, run.variant.tag),
@@ -312,10 +312,7 @@ fn diagnosis_rows(
                     run.expected.iter().map(|v| v.to_string()).collect::<Vec<_>>()
                 )
             } else {
-                format!(
-                    "{:?}, no other fault family",
-                    run.expected.iter().map(|v| v.to_string()).collect::<Vec<_>>()
-                )
+                format!("{:?}, no other fault family", run.expected.iter().map(|v| v.to_string()).collect::<Vec<_>>())
             },
             if limit { diagnosis_ok_one_of(&d, run.expected) } else { diagnosis_ok(&d, run.expected) },
         ));
@@ -407,12 +404,12 @@ fn stiffness_rows(
 
 /// The report's side-by-side table of the paper's lines.
 fn paper_table(ctx: &Ctx, runs: &[Run], table: &[String]) {
-if !table.is_empty() {
-    let dur = runs.iter().find(|r| r.variant == PLAIN).map_or(0.0, |r| r.resp.summary.duration);
-    ctx.section(
-        "paper",
-        format!(
-            "### The paper's envelope lines, side by side\n\n\
+    if !table.is_empty() {
+        let dur = runs.iter().find(|r| r.variant == PLAIN).map_or(0.0, |r| r.resp.summary.duration);
+        ctx.section(
+            "paper",
+            format!(
+                "### The paper's envelope lines, side by side\n\n\
              Each line the paper names in section 5, at the frequency it prints, at the frequency its own \
              Table 1 gives (the B7010C at 1000 rpm, nominal contact angle), and the local maximum of the \
              simulated squared-envelope spectrum nearest to the Table 1 value ({dur} s record, dt 10 us, \
@@ -425,10 +422,10 @@ if !table.is_empty() {
              (the rows above, and ARCHITECTURE.md, 'Known deviations'); a lone B7010C reaches 1.15e8 N/m \
              at about 2 um (bearing group). The defect signatures (drops at BPFO, BPFI modulated by the \
              defect's azimuth) do not depend on that level.",
-            table.join("\n")
-        ),
-    );
-}
+                table.join("\n")
+            ),
+        );
+    }
 }
 
 /// The paper's named lines for the outer (fo, 2fo, 3fo, fr) or inner (fi, fi +- 2fr,

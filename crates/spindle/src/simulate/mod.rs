@@ -164,31 +164,8 @@ impl Simulation {
         let (x0, v0) = prepare::start_state(&st, &lin_t, (alpha, beta), &unbalance, s_dir, w_abs)?;
         let (columns, taps) = prepare::columns(&sys, case, &probes, &hist, grid.nsteps / case.decimation)?;
 
-        let summary = Summary {
-            case: case.name.clone(),
-            model: model_path.display().to_string(),
-            speed_rpm: case.speed_rpm,
-            spin_direction: s_dir,
-            dt: grid.dt,
-            duration: grid.nsteps as f64 * grid.dt,
-            steps: 0,
-            samples: 0,
-            sample_rate_hz: 1.0 / (grid.dt * case.decimation as f64),
-            newton_iterations: 0,
-            max_newton_iterations: 0,
-            max_residual: 0.0,
-            run_time_s: 0.0,
-            real_time_factor: 0.0,
-            n_dof: sys.n_dof(),
-            rayleigh: (alpha, beta),
-            rayleigh_fit_hz: fit,
-            columns: columns.clone(),
-            bearing_frequencies_hz: bearing_frequencies(&sys, &defects, &hist, w_abs),
-            static_bearing_forces: sys.bearings.iter().map(|b| b.name.clone()).zip(st.forces.iter().copied()).collect(),
-            noise: case.noise.clone(),
-            slip: case.slip.clone(),
-            warnings,
-        };
+        let run = RunInfo { case, model_path: &model_path, grid: &grid, s_dir, w_abs };
+        let summary = summary(&run, &sys, &st, (alpha, beta, fit), &columns, &defects, &hist, warnings);
         let m_dim = 5 * sys.bearings.len();
         let n = sys.n_dof();
         let cage_phase = case.cage_phase_deg.to_radians();
@@ -332,6 +309,53 @@ impl Simulation {
         summary.run_time_s = self.run_time;
         summary.real_time_factor = self.done as f64 * summary.dt / self.run_time.max(1e-12);
         Ok(Response { columns: self.columns, data: self.data, summary })
+    }
+}
+
+/// What the summary needs to know of the run.
+struct RunInfo<'a> {
+    case: &'a CaseSpec,
+    model_path: &'a Path,
+    grid: &'a prepare::TimeGrid,
+    s_dir: f64,
+    w_abs: f64,
+}
+
+/// The summary of a prepared run (the counters are filled in when it ends).
+fn summary(
+    run: &RunInfo,
+    sys: &SpindleSystem,
+    st: &crate::system::StaticState,
+    (alpha, beta, fit): (f64, f64, Option<(f64, f64)>),
+    columns: &[String],
+    defects: &[Vec<bearing_jones::Defect>],
+    hist: &[usize],
+    warnings: Vec<String>,
+) -> Summary {
+    Summary {
+        case: run.case.name.clone(),
+        model: run.model_path.display().to_string(),
+        speed_rpm: run.case.speed_rpm,
+        spin_direction: run.s_dir,
+        dt: run.grid.dt,
+        duration: run.grid.nsteps as f64 * run.grid.dt,
+        steps: 0,
+        samples: 0,
+        sample_rate_hz: 1.0 / (run.grid.dt * run.case.decimation as f64),
+        newton_iterations: 0,
+        max_newton_iterations: 0,
+        max_residual: 0.0,
+        run_time_s: 0.0,
+        real_time_factor: 0.0,
+        n_dof: sys.n_dof(),
+        rayleigh: (alpha, beta),
+        rayleigh_fit_hz: fit,
+        columns: columns.to_vec(),
+        bearing_frequencies_hz: bearing_frequencies(sys, defects, hist, run.w_abs),
+        static_bearing_forces: sys.bearings.iter().map(|b| b.name.clone()).zip(st.forces.iter().copied()).collect(),
+        noise: run.case.noise.clone(),
+        slip: run.case.slip.clone(),
+        warnings,
     }
 }
 
