@@ -10,7 +10,7 @@
 //! |---|---|---|
 //! | `.f64` | little-endian IEEE f64, one channel | `--fs` or the sidecar |
 //! | `.csv`, `.txt` | one column or a chosen column (index or header name); an optional header line; separators `,` `;` tab or spaces | `--fs` or the sidecar |
-//! | `.npy` | NumPy format v1/v2/v3, `<f8`, `<f4`, `<i8`, `<i4`, `<i2` (also big-endian `>`), converted to f64; 1-D or one column/row, C or Fortran order | `--fs` or the sidecar |
+//! | `.npy` | NumPy format v1/v2/v3 (read with `npyz`), `<f8`, `<f4`, `<i8`, `<i4`, `<i2` (also big-endian `>`), converted to f64; 1-D or one column/row, or a column (0-based index) of a 2-D `(rows, columns)` array; C or Fortran order | `--fs` or the sidecar |
 //! | `.wav` | PCM integer 8/16/24/32 bit (scaled to full scale +-1) or float 32/64 bit; channel 0 unless chosen | the header |
 //! | `.mat` | MAT v5 (see [`mat`]) variable or `struct.field` path | a sibling scalar `sr`, `fs`, `Fs`, `sampling_rate` or the sidecar |
 //!
@@ -22,7 +22,7 @@
 //!
 //! # Limits
 //!
-//! Sizes declared inside a file (NPY `shape`, MAT `dims` and element sizes, WAV chunk
+//! Sizes declared inside a file (NPY header length and `shape`, MAT `dims` and element sizes, WAV chunk
 //! sizes) are checked, with overflow-checked arithmetic, against the bytes actually
 //! present and against [`Limits`] *before* anything is allocated; a refusal names the
 //! file, the field and the value. The defaults ([`Limits::default`]):
@@ -34,11 +34,15 @@
 //! | [`MAX_DECOMPRESSED_BYTES`] | 2 GiB | decompressed output of all `miCOMPRESSED` elements of a MAT file together (a zlib bomb stops there) |
 //! | [`MAX_MAT_VALUES`] | 2^22 = 4 194 304 | arrays (struct and cell elements included) of one MAT file |
 //! | [`MAX_SIDECAR_BYTES`] | 1 MiB | a JSON sidecar |
+//! | [`MAX_NPY_HEADER_BYTES`] | 65 535 bytes | the header of a `.npy` file (its nesting too: [`MAX_NPY_HEADER_DEPTH`]) |
 //!
 //! Each `miCOMPRESSED` element is also decompressed no further than the size that its
 //! own inner element tag declares, so a stream that runs on past its element is cut.
 
 pub mod mat;
+mod npy;
+
+pub use npy::{MAX_NPY_HEADER_BYTES, MAX_NPY_HEADER_DEPTH, parse_npy, parse_npy_column, read_npy, write_npy};
 
 use crate::error::{DiagError, Result, clip, show_f64};
 use bearing_kinematics::KinematicGeometry;
@@ -104,7 +108,7 @@ pub struct Signal {
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct ReadOptions {
     /// MAT variable or `struct.field` path; for CSV a column (0-based index or header
-    /// name); for WAV a channel index.
+    /// name); for NPY a column (0-based index) of a 2-D array; for WAV a channel index.
     pub var: Option<String>,
 }
 
@@ -242,110 +246,6 @@ pub fn parse_csv(bytes: &[u8], column: Option<&str>, path: &Path, limits: &Limit
     for (i, l) in lines {
         parse_row(i, &split(l))?;
     }
-    finish(path, x)
-}
-
-/// Reads a `.npy` array (f8, f4, i8, i4, i2, either byte order), 1-D or with a single
-/// row or column, converted to f64.
-pub fn read_npy(path: &Path) -> Result<Vec<f64>> {
-    let limits = Limits::default();
-    parse_npy(&read_file(path, limits.max_file_bytes)?, path, &limits)
-}
-
-/// Parses the bytes of a `.npy` file (see [`read_npy`]); `path` names it in errors.
-pub fn parse_npy(b: &[u8], path: &Path, limits: &Limits) -> Result<Vec<f64>> {
-    if b.is_empty() {
-        return Err(ferr(path, "empty file"));
-    }
-    if b.len() < 10 || &b[..6] != b"\x93NUMPY" {
-        return Err(ferr(path, "not a .npy file (bad magic; expected \\x93NUMPY)"));
-    }
-    let (hlen, hstart) = match b[6] {
-        1 => (u16::from_le_bytes([b[8], b[9]]) as usize, 10usize),
-        2 | 3 if b.len() >= 12 => (u32::from_le_bytes([b[8], b[9], b[10], b[11]]) as usize, 12),
-        2 | 3 => return Err(ferr(path, format!("truncated .npy header: {} bytes", b.len()))),
-        v => return Err(ferr(path, format!("unsupported .npy version {v}"))),
-    };
-    let hend = hstart.checked_add(hlen).filter(|&e| e <= b.len()).ok_or_else(|| {
-        ferr(path, format!("truncated .npy header: header length {hlen} bytes, {} present", b.len() - hstart))
-    })?;
-    let header = String::from_utf8_lossy(&b[hstart..hend]);
-    let field = |key: &str| -> Option<String> {
-        let i = header.find(&format!("'{key}'")).or_else(|| header.find(&format!("\"{key}\"")))?;
-        let rest = header[i + key.len() + 2..].trim_start().strip_prefix(':')?.trim_start();
-        let end = if rest.starts_with('(') { rest.find(')')? + 1 } else { rest.find([',', '}']).unwrap_or(rest.len()) };
-        Some(rest[..end].trim().to_string())
-    };
-    let descr = field("descr").ok_or_else(|| ferr(path, "npy header has no 'descr'"))?;
-    let descr = descr.trim_matches(|c| c == '\'' || c == '"').to_string();
-    let shape_s = field("shape").ok_or_else(|| ferr(path, "npy header has no 'shape'"))?;
-    let bad_shape = |why: &str| ferr(path, format!("shape {}: {why}", clip(&shape_s)));
-    let inner = shape_s
-        .strip_prefix('(')
-        .and_then(|s| s.strip_suffix(')'))
-        .ok_or_else(|| bad_shape("not a tuple of dimensions"))?;
-    let shape: Vec<usize> = inner
-        .split(',')
-        .filter(|s| !s.trim().is_empty())
-        .map(|s| {
-            let s = s.trim();
-            s.strip_suffix('L').unwrap_or(s).parse::<usize>().map_err(|_| bad_shape("dimensions must be integers >= 0"))
-        })
-        .collect::<Result<_>>()?;
-    let n = shape
-        .iter()
-        .try_fold(1usize, |a, &d| a.checked_mul(d))
-        .ok_or_else(|| bad_shape("the number of elements overflows"))?;
-    if shape.iter().filter(|&&d| d > 1).count() > 1 {
-        return Err(bad_shape("only 1-D arrays or a single row/column are signals"));
-    }
-    // (bytes per value, big-endian, kind) — `f` float, `i` signed integer
-    let (size, big, kind) = match descr.as_str() {
-        "<f8" | "f8" | "=f8" => (8, false, 'f'),
-        ">f8" => (8, true, 'f'),
-        "<f4" | "f4" | "=f4" => (4, false, 'f'),
-        ">f4" => (4, true, 'f'),
-        "<i8" | "i8" | "=i8" => (8, false, 'i'),
-        ">i8" => (8, true, 'i'),
-        "<i4" | "i4" | "=i4" => (4, false, 'i'),
-        ">i4" => (4, true, 'i'),
-        "<i2" | "i2" | "=i2" => (2, false, 'i'),
-        ">i2" => (2, true, 'i'),
-        d => {
-            return Err(ferr(
-                path,
-                format!("descr '{}': dtype not supported (f8, f4, i8, i4 or i2, either byte order)", clip(d)),
-            ));
-        }
-    };
-    check_count(path, &format!("shape {}", clip(&shape_s)), n, limits)?;
-    let data = &b[hend..];
-    let nbytes = n.checked_mul(size).ok_or_else(|| bad_shape("the data size overflows"))?;
-    if data.len() < nbytes {
-        return Err(ferr(
-            path,
-            format!("truncated: shape {} needs data size {nbytes} bytes, {} present", clip(&shape_s), data.len()),
-        ));
-    }
-    let x: Vec<f64> = data[..nbytes]
-        .chunks_exact(size)
-        .map(|c| {
-            let mut a = [0u8; 8];
-            a[..size].copy_from_slice(c);
-            match (kind, size, big) {
-                ('f', 8, false) => f64::from_le_bytes(a),
-                ('f', 8, true) => f64::from_be_bytes(a),
-                ('f', _, false) => f32::from_le_bytes([a[0], a[1], a[2], a[3]]) as f64,
-                ('f', _, true) => f32::from_be_bytes([a[0], a[1], a[2], a[3]]) as f64,
-                (_, 8, false) => i64::from_le_bytes(a) as f64,
-                (_, 8, true) => i64::from_be_bytes(a) as f64,
-                (_, 4, false) => i32::from_le_bytes([a[0], a[1], a[2], a[3]]) as f64,
-                (_, 4, true) => i32::from_be_bytes([a[0], a[1], a[2], a[3]]) as f64,
-                (_, _, false) => i16::from_le_bytes([a[0], a[1]]) as f64,
-                (_, _, true) => i16::from_be_bytes([a[0], a[1]]) as f64,
-            }
-        })
-        .collect();
     finish(path, x)
 }
 
@@ -636,7 +536,12 @@ pub fn parse_signal(kind: &str, bytes: &[u8], var: Option<&str>, path: &Path, li
                 sig.source = format!("{} column {c}", path.display());
             }
         }
-        "npy" => sig.samples = parse_npy(bytes, path, limits)?,
+        "npy" => {
+            sig.samples = parse_npy_column(bytes, var, path, limits)?;
+            if let Some(c) = var {
+                sig.source = format!("{} column {c}", path.display());
+            }
+        }
         "wav" => {
             let ch = match var {
                 Some(c) => {

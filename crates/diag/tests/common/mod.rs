@@ -56,7 +56,13 @@ pub fn mat_file(elements: &[Vec<u8>]) -> Vec<u8> {
 }
 
 pub fn npy(version: u8, descr: &str, shape: &str, data: &[u8]) -> Vec<u8> {
-    let mut h = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {shape}, }}");
+    npy_ordered(version, descr, false, shape, data)
+}
+
+/// An NPY file with `fortran_order` as given (`data` already in that order).
+pub fn npy_ordered(version: u8, descr: &str, fortran: bool, shape: &str, data: &[u8]) -> Vec<u8> {
+    let order = if fortran { "True" } else { "False" };
+    let mut h = format!("{{'descr': '{descr}', 'fortran_order': {order}, 'shape': {shape}, }}");
     let pre = if version == 1 { 10 } else { 12 };
     while (pre + h.len() + 1) % 64 != 0 {
         h.push(' ');
