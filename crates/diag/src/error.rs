@@ -155,11 +155,13 @@ impl DiagError {
     }
 
     /// A format error of `path`; the problem text is clipped to [`MAX_PROBLEM`] bytes.
+    #[cfg_attr(not(feature = "io"), allow(dead_code))] // the readers' helper
     pub(crate) fn format(path: &Path, problem: impl Display) -> Self {
         DiagError::Format { path: path.to_path_buf(), problem: clip_to(problem, MAX_PROBLEM) }
     }
 
     /// A missing name; the name is clipped and the list of alternatives kept short.
+    #[cfg_attr(not(feature = "io"), allow(dead_code))] // the readers' helper
     pub(crate) fn not_found(path: &Path, name: &str, mut available: Vec<String>) -> Self {
         const MAX_LISTED: usize = 64;
         let more = available.len().saturating_sub(MAX_LISTED);

@@ -34,12 +34,13 @@
 //!
 //! # Readers
 //!
-//! [`io`] reads raw `.f64`, `.csv`, `.npy`, `.wav` and MATLAB v5 `.mat` (including
+//! `io` (Cargo feature `io`, on by default; without it `diag` has no file-format
+//! dependencies) reads raw `.f64`, `.csv`, `.npy`, `.wav` and MATLAB v5 `.mat` (including
 //! compressed elements and struct fields such as `bearing.gs`), with JSON sidecars
 //! for the sampling rate, shaft speed and bearing geometry; malformed files give
 //! short errors naming the file, the field and the value. Sizes declared inside a file
-//! are checked against the bytes present and against [`io::Limits`] before anything is
-//! allocated, and MAT decompression is bounded.
+//! are checked against the bytes present and against `io::Limits` before anything is
+//! allocated, and MAT decompression is bounded. `io::write_npy` writes NumPy tables.
 //!
 //! # Example
 //!
@@ -62,6 +63,7 @@
 pub mod envelope;
 mod error;
 pub mod identify;
+#[cfg(feature = "io")]
 pub mod io;
 pub mod kurtogram;
 pub mod spectrum;
