@@ -3,23 +3,14 @@
 #![allow(missing_docs)]
 use criterion::{Criterion, criterion_group, criterion_main};
 use diag::synth::{ImpulseTrain, impulse_train};
+use diag::testing;
 use diag::*;
 use std::hint::black_box;
 
 fn record() -> Vec<f64> {
-    impulse_train(&ImpulseTrain {
-        fs: 97_656.0,
-        duration: 2.0,
-        fault_hz: 80.3,
-        resonance_hz: 18_000.0,
-        damping: 0.02,
-        amplitude: 1.0,
-        modulation_hz: 0.0,
-        modulation_depth: 0.0,
-        jitter: 0.005,
-        noise_std: 0.4,
-        seed: 1,
-    })
+    // the synthetic outer-race case of `diag::testing` at the MFPT rate: 80.3 Hz impacts
+    // ringing an 18 kHz resonance
+    impulse_train(&ImpulseTrain { fs: 97_656.0, fault_hz: 80.3, resonance_hz: 18_000.0, ..testing::train(0.0, 1) })
 }
 
 fn bench(c: &mut Criterion) {
@@ -43,12 +34,7 @@ fn bench(c: &mut Criterion) {
             d.envelope_spectrum(&k.best.band(), EnvelopeKind::Squared, Window::Hann).unwrap()
         })
     });
-    let geom = bearing_kinematics::KinematicGeometry {
-        n_balls: 8,
-        ball_diameter: 0.235 * 0.0254,
-        pitch_diameter: 1.245 * 0.0254,
-        contact_angle: 0.0,
-    };
+    let geom = testing::mfpt_geometry();
     g.bench_function("identify", |b| {
         b.iter(|| identify(black_box(&x), fs, &geom, 25.0, &IdentifyOptions::default()).unwrap())
     });

@@ -68,6 +68,7 @@ pub mod io;
 pub mod kurtogram;
 pub mod spectrum;
 pub mod synth;
+pub mod testing;
 
 pub use envelope::{Band, Demodulator, EnvelopeKind, analytic_signal, cepstrum_prewhiten, envelope, envelope_spectrum};
 pub use error::{DiagError, Result};

@@ -7,12 +7,7 @@ fn load(name: &str) -> (Vec<f64>, f64, bearing_kinematics::KinematicGeometry, f6
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../data/real").join(name);
     let s = read_signal(&p, &ReadOptions::default()).unwrap();
     // the .mat has no sidecar: MFPT rig bearing from the README
-    let g = s.geometry.unwrap_or(bearing_kinematics::KinematicGeometry {
-        n_balls: 8,
-        ball_diameter: 0.235 * 0.0254,
-        pitch_diameter: 1.245 * 0.0254,
-        contact_angle: 0.0,
-    });
+    let g = s.geometry.unwrap_or_else(diag::testing::mfpt_geometry);
     (s.samples, s.fs.unwrap(), g, s.shaft_hz.unwrap())
 }
 

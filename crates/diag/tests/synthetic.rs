@@ -1,38 +1,12 @@
-//! Known-answer tests on synthetic bearing-fault signals.
-use bearing_kinematics::KinematicGeometry;
+//! Known-answer tests on synthetic bearing-fault signals (the cases of
+//! `diag::testing`).
 use diag::synth::{ImpulseTrain, impulse_train};
+use diag::testing::{FS, Fault, SHAFT_HZ as FR, SLIP, mfpt_geometry as mfpt, train as base};
 use diag::*;
-
-const FS: f64 = 25_600.0;
-const FR: f64 = 25.0;
-
-fn mfpt() -> KinematicGeometry {
-    KinematicGeometry { n_balls: 8, ball_diameter: 0.235 * 0.0254, pitch_diameter: 1.245 * 0.0254, contact_angle: 0.0 }
-}
-
-fn base(fault_hz: f64, seed: u64) -> ImpulseTrain {
-    ImpulseTrain {
-        fs: FS,
-        duration: 2.0,
-        fault_hz,
-        resonance_hz: 7_000.0,
-        damping: 0.02,
-        amplitude: 1.0,
-        modulation_hz: 0.0,
-        modulation_depth: 0.0,
-        jitter: 0.005,
-        noise_std: 0.4,
-        seed,
-    }
-}
-
-/// Slip: lines 1 % below their kinematic values, as on the MFPT rig.
-const SLIP: f64 = 0.99;
 
 #[test]
 fn kurtogram_finds_the_resonance_band() {
-    let f = mfpt().frequencies(FR);
-    let x = impulse_train(&base(f.bpfo * SLIP, 1));
+    let x = impulse_train(&Fault::OuterRace.train(1));
     let k = fast_kurtogram(&x, FS, &KurtogramOptions::default()).unwrap();
     let b = k.best;
     // the best cell must contain the resonance (7 kHz) ...
@@ -67,7 +41,7 @@ fn kurtogram_of_white_noise_is_flat() {
 fn envelope_spectrum_recovers_the_fault_rate() {
     let f = mfpt().frequencies(FR);
     let rate = f.bpfi * SLIP;
-    let x = impulse_train(&ImpulseTrain { modulation_hz: FR * SLIP, modulation_depth: 0.8, ..base(rate, 2) });
+    let x = impulse_train(&Fault::InnerRace.train(2));
     let k = fast_kurtogram(&x, FS, &KurtogramOptions::default()).unwrap();
     let cell = k.ranked(800.0)[0];
     let s = envelope_spectrum(&x, FS, &cell.band(), EnvelopeKind::Squared, Window::Hann).unwrap();
@@ -86,8 +60,8 @@ fn verdict(x: &[f64]) -> Diagnosis {
 #[test]
 fn outer_race_verdict() {
     let f = mfpt().frequencies(FR);
-    let d = verdict(&impulse_train(&base(f.bpfo * SLIP, 11)));
-    assert_eq!(d.verdict, Verdict::OuterRace, "{:#?}", d.families);
+    let d = verdict(&impulse_train(&Fault::OuterRace.train(11)));
+    assert_eq!(d.verdict, Fault::OuterRace.verdict(), "{:#?}", d.families);
     let e = d.family(Family::OuterRace).unwrap();
     // the fitted speed factor recovers the slip within the grid step (< 0.2 %)
     assert!((e.speed_factor - SLIP).abs() < 2e-3, "{}", e.speed_factor);
@@ -98,27 +72,23 @@ fn outer_race_verdict() {
 
 #[test]
 fn inner_race_verdict() {
-    let f = mfpt().frequencies(FR);
-    let p = ImpulseTrain { modulation_hz: FR * SLIP, modulation_depth: 0.8, ..base(f.bpfi * SLIP, 12) };
-    let d = verdict(&impulse_train(&p));
-    assert_eq!(d.verdict, Verdict::InnerRace, "{:#?}", d.families);
+    let d = verdict(&impulse_train(&Fault::InnerRace.train(12)));
+    assert_eq!(d.verdict, Fault::InnerRace.verdict(), "{:#?}", d.families);
     let e = d.family(Family::InnerRace).unwrap();
     assert!(e.lines.iter().any(|l| l.label.contains("fr") && l.significant));
 }
 
 #[test]
 fn ball_verdict() {
-    let f = mfpt().frequencies(FR);
-    let p = ImpulseTrain { modulation_hz: f.ftf * SLIP, modulation_depth: 0.8, ..base(2.0 * f.bsf * SLIP, 13) };
-    let d = verdict(&impulse_train(&p));
-    assert_eq!(d.verdict, Verdict::Ball, "{:#?}", d.families);
+    let d = verdict(&impulse_train(&Fault::Ball.train(13)));
+    assert_eq!(d.verdict, Fault::Ball.verdict(), "{:#?}", d.families);
 }
 
 #[test]
 fn lone_line_near_bpfi_without_sidebands_is_healthy() {
     // Unmodulated impacts at 120.0 Hz (0.95 % above BPFI = 118.88 Hz): a strong
     // harmonic series near BPFI but no shaft-rate sidebands, as in `mfpt_baseline_1`.
-    let d = verdict(&impulse_train(&base(120.0, 14)));
+    let d = verdict(&impulse_train(&Fault::LineNearBpfi.train(14)));
     let e = d.family(Family::InnerRace).unwrap();
     assert!(e.lines[0].significant, "the line itself is found: {e:#?}");
     assert_eq!(d.verdict, Verdict::Healthy, "{:#?}", d.families);
@@ -129,15 +99,14 @@ fn noise_is_healthy_for_many_seeds() {
     // Gaussian noise: with p_line = 1e-3 and two-line structure rules, a false alarm
     // over 8 records would be a > 1e-2-probability event even counting all bands.
     for seed in 100..108 {
-        let d = verdict(&impulse_train(&base(0.0, seed)));
+        let d = verdict(&impulse_train(&Fault::Noise.train(seed)));
         assert_eq!(d.verdict, Verdict::Healthy, "seed {seed}: {:#?}", d.families);
     }
 }
 
 #[test]
 fn user_band_is_used() {
-    let f = mfpt().frequencies(FR);
-    let x = impulse_train(&base(f.bpfo * SLIP, 21));
+    let x = impulse_train(&Fault::OuterRace.train(21));
     let opts = IdentifyOptions { band: Some(Band::new(6000.0, 8000.0)), ..Default::default() };
     let d = identify(&x, FS, &mfpt(), FR, &opts).unwrap();
     assert_eq!(d.band_source, BandSource::User);
@@ -159,21 +128,19 @@ fn bad_arguments_name_the_field() {
 #[test]
 fn short_record_is_inconclusive_with_the_length_needed() {
     // 20 ms at fr = 25 Hz: df = 50 Hz > fr/2, no family can be told from its sidebands
-    let f = mfpt().frequencies(FR);
-    let x = impulse_train(&ImpulseTrain { duration: 0.02, ..base(f.bpfo * SLIP, 31) });
+    let x = impulse_train(&ImpulseTrain { duration: 0.02, ..Fault::OuterRace.train(31) });
     let d = verdict(&x);
     assert_eq!(d.verdict, Verdict::Inconclusive, "{:#?}", d.families);
     assert!(d.families.iter().all(|e| !e.present && !e.resolved));
     let note = d.notes.join(" ");
     assert!(note.contains("at least") && note.contains("8.000e-2 s"), "{note}");
     // the same train over 1 s is resolved and called
-    assert_eq!(verdict(&impulse_train(&base(f.bpfo * SLIP, 31))).verdict, Verdict::OuterRace);
+    assert_eq!(verdict(&impulse_train(&Fault::OuterRace.train(31))).verdict, Verdict::OuterRace);
 }
 
 #[test]
 fn absurd_shaft_speeds_and_rates_are_named() {
-    let f = mfpt().frequencies(FR);
-    let x = impulse_train(&base(f.bpfo * SLIP, 32));
+    let x = impulse_train(&Fault::OuterRace.train(32));
     // far too slow a shaft for the record: inconclusive, not a confident verdict
     let d = identify(&x, FS, &mfpt(), 1e-9, &IdentifyOptions::default()).unwrap();
     assert_eq!(d.verdict, Verdict::Inconclusive);
@@ -188,8 +155,7 @@ fn absurd_shaft_speeds_and_rates_are_named() {
 
 #[test]
 fn a_band_too_narrow_for_the_lines_is_refused() {
-    let f = mfpt().frequencies(FR);
-    let x = impulse_train(&base(f.bpfo * SLIP, 33));
+    let x = impulse_train(&Fault::OuterRace.train(33));
     let opts = IdentifyOptions { band: Some(Band::new(6900.0, 7100.0)), ..Default::default() };
     let e = identify(&x, FS, &mfpt(), FR, &opts).unwrap_err().to_string();
     assert!(e.contains("`band`") && e.contains("needed"), "{e}");

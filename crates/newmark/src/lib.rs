@@ -70,6 +70,7 @@ mod nonlinearity;
 mod params;
 mod selection;
 mod sparse;
+pub mod testing;
 
 pub use error::NewmarkError;
 pub use integrator::{Integrator, RunStats, State, StepInfo};

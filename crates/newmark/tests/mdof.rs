@@ -3,72 +3,13 @@
 
 mod common;
 use common::*;
+use newmark::testing::{CHAIN_V0, CHAIN_X0, chain, chain_force as force, chain_reference as reference};
 use newmark::{BoxError, NewmarkParams, NoNonlinearity, Nonlinearity, Selection};
-
-/// 4-DOF spring chain between two walls, Rayleigh damping plus a skew gyroscopic-like
-/// coupling of DOF pairs (0, 1) and (2, 3).
-fn chain(rayleigh: (f64, f64), gyro: f64) -> Linear {
-    let masses = [1.0, 2.0, 1.5, 1.0];
-    let springs = [1.0e4, 2.0e4, 1.5e4, 1.0e4, 5.0e3];
-    let n = 4;
-    let mut m = vec![vec![0.0; n]; n];
-    let mut k = vec![vec![0.0; n]; n];
-    for i in 0..n {
-        m[i][i] = masses[i];
-        k[i][i] = springs[i] + springs[i + 1];
-        if i + 1 < n {
-            k[i][i + 1] = -springs[i + 1];
-            k[i + 1][i] = -springs[i + 1];
-        }
-    }
-    let mut c = vec![vec![0.0; n]; n];
-    for i in 0..n {
-        for j in 0..n {
-            c[i][j] = rayleigh.0 * m[i][j] + rayleigh.1 * k[i][j];
-        }
-    }
-    c[0][1] += gyro;
-    c[1][0] -= gyro;
-    c[2][3] += 0.5 * gyro;
-    c[3][2] -= 0.5 * gyro;
-    Linear { m, c, k }
-}
-
-fn force(t: f64, f: &mut [f64]) {
-    f[0] = 50.0 * (23.0 * t).sin();
-    f[2] = 20.0 * (71.0 * t).cos();
-}
-
-/// RK4 reference on z = [x; v], z' = [v; M^{-1} (F - C v - K x)], sampled every `dt`.
-fn reference(sys: &Linear, x0: &[f64], v0: &[f64], dt: f64, n_steps: usize) -> Vec<Vec<f64>> {
-    let n = x0.len();
-    let z0: Vec<f64> = x0.iter().chain(v0).copied().collect();
-    let sub = 64;
-    let mut fbuf = vec![0.0; n];
-    rk4(
-        |t, z, dz| {
-            let (x, v) = z.split_at(n);
-            fbuf.iter_mut().for_each(|q| *q = 0.0);
-            force(t, &mut fbuf);
-            let cv = matvec(&sys.c, v);
-            let kx = matvec(&sys.k, x);
-            let rhs: Vec<f64> = (0..n).map(|i| fbuf[i] - cv[i] - kx[i]).collect();
-            let acc = solve_dense(&sys.m, &rhs);
-            dz[..n].copy_from_slice(v);
-            dz[n..].copy_from_slice(&acc);
-        },
-        &z0,
-        0.0,
-        dt / sub as f64,
-        sub,
-        n_steps,
-    )
-}
 
 #[test]
 fn chain_with_rayleigh_and_gyroscopic_damping_matches_state_space_reference() {
     let sys = chain((0.5, 1e-5), 30.0);
-    let (x0, v0) = ([1e-3, 0.0, -5e-4, 2e-4], [0.0, 0.1, 0.0, -0.05]);
+    let (x0, v0) = (CHAIN_X0, CHAIN_V0);
     let t_end: f64 = 0.5;
     for params in [NewmarkParams::average_acceleration(), NewmarkParams::hht(-0.05)] {
         let mut errs = [0.0; 3];
@@ -81,7 +22,7 @@ fn chain_with_rayleigh_and_gyroscopic_damping_matches_state_space_reference() {
                 num.iter().zip(&refz).flat_map(|(s, z)| (0..4).map(move |i| (s.x[i] - z[i]).abs())).fold(0.0, f64::max)
                     / scale;
         }
-        let p = orders(&errs);
+        let p = orders(errs);
         // highest mode ~ 200 rad/s: w dt <= 0.2, the O(dt^4) correction to the O(dt^2)
         // error is ~ (w dt)^2/12 < 0.4 % and moves the observed order by < 0.01; RK4 with
         // h = dt/64 has error ~ (w h)^4 ~ 1e-10, far below the Newmark error (~1e-3).
@@ -106,7 +47,7 @@ fn average_acceleration_conserves_discrete_energy_with_and_without_gyroscopic_te
     // here E = v'Mv/2 + x'Kx/2 (the skew term does no work).
     for gyro in [0.0, 300.0] {
         let sys = chain((0.0, 0.0), gyro);
-        let (x0, v0) = ([1e-3, 0.0, -5e-4, 2e-4], [0.0, 0.1, 0.0, -0.05]);
+        let (x0, v0) = (CHAIN_X0, CHAIN_V0);
         let states = integrate(
             &sys,
             Selection::empty(4),
@@ -176,7 +117,7 @@ fn linear_force_through_the_condensation_equals_the_assembled_linear_system() {
             assembled.k[p][q] += s;
         }
     }
-    let (x0, v0) = ([1e-3, 0.0, -5e-4, 2e-4], [0.0, 0.1, 0.0, -0.05]);
+    let (x0, v0) = (CHAIN_X0, CHAIN_V0);
     for params in [NewmarkParams::average_acceleration(), NewmarkParams::hht(-0.3)] {
         let mut nl = LinearSpring { kb: kb.to_vec(), m: 2 };
         let a = integrate(&base, Selection::new(4, rows.clone()).unwrap(), &mut nl, 1e-3, 500, params, &x0, &v0, force);

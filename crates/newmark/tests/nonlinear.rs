@@ -3,98 +3,28 @@
 
 mod common;
 use common::*;
+use newmark::testing::{
+    DUFFING_X0, duffing, duffing_force, duffing_reference, hertz, hertz_force, hertz_reference, hertz_static_deflection,
+};
 use newmark::{BoxError, NewmarkParams, Nonlinearity, Selection};
-
-/// Duffing spring on y = x0 - x1: f = k1 y + k3 y^3.
-struct Duffing {
-    k1: f64,
-    k3: f64,
-}
-impl Nonlinearity for Duffing {
-    fn dim(&self) -> usize {
-        1
-    }
-    fn eval(&mut self, _t: f64, y: &[f64], f: &mut [f64], jac: &mut [f64]) -> Result<(), BoxError> {
-        f[0] = self.k1 * y[0] + self.k3 * y[0].powi(3);
-        jac[0] = self.k1 + 3.0 * self.k3 * y[0] * y[0];
-        Ok(())
-    }
-}
-
-/// Hertzian contact on y = x: f = kh max(y, 0)^1.5.
-struct Hertz {
-    kh: f64,
-}
-impl Nonlinearity for Hertz {
-    fn dim(&self) -> usize {
-        1
-    }
-    fn eval(&mut self, _t: f64, y: &[f64], f: &mut [f64], jac: &mut [f64]) -> Result<(), BoxError> {
-        let d = y[0].max(0.0);
-        f[0] = self.kh * d * d.sqrt();
-        jac[0] = 1.5 * self.kh * d.sqrt();
-        Ok(())
-    }
-}
-
-/// Shaft (1 kg) on a ground spring, Duffing link to a housing (2 kg) on its own spring.
-fn duffing_system() -> (Linear, Selection, Duffing) {
-    let k = vec![vec![1.0e4, 0.0], vec![0.0, 5.0e4]];
-    let m = vec![vec![1.0, 0.0], vec![0.0, 2.0]];
-    let c = vec![vec![2.0, 0.0], vec![0.0, 4.0]];
-    let sel = Selection::new(2, vec![vec![(0, 1.0), (1, -1.0)]]).unwrap();
-    // at |y| = 1 mm the cubic force equals the linear one: strongly nonlinear
-    (Linear { m, c, k }, sel, Duffing { k1: 2.0e4, k3: 2.0e10 })
-}
-
-fn duffing_force(t: f64, f: &mut [f64]) {
-    f[0] = 40.0 * (60.0 * t).sin();
-}
-
-fn duffing_reference(dt: f64, n_steps: usize, x0: &[f64], v0: &[f64]) -> Vec<Vec<f64>> {
-    let (sys, _, d) = duffing_system();
-    let z0: Vec<f64> = x0.iter().chain(v0).copied().collect();
-    let sub = 64;
-    rk4(
-        |t, z, dz| {
-            let mut f = [0.0; 2];
-            duffing_force(t, &mut f);
-            let y = z[0] - z[1];
-            let fnl = d.k1 * y + d.k3 * y.powi(3);
-            for i in 0..2 {
-                let mut r = f[i] - fnl * if i == 0 { 1.0 } else { -1.0 };
-                for j in 0..2 {
-                    r -= sys.c[i][j] * z[2 + j] + sys.k[i][j] * z[j];
-                }
-                dz[i] = z[2 + i];
-                dz[2 + i] = r / sys.m[i][i];
-            }
-        },
-        &z0,
-        0.0,
-        dt / sub as f64,
-        sub,
-        n_steps,
-    )
-}
 
 #[test]
 fn duffing_link_converges_at_order_two_to_rk4_reference() {
-    let (x0, v0) = ([1.5e-3, -2e-4], [0.0, 0.0]);
+    let (x0, v0) = (DUFFING_X0, [0.0, 0.0]);
     let t_end: f64 = 0.4;
     for params in [NewmarkParams::average_acceleration(), NewmarkParams::hht(-0.1)] {
         let mut errs = [0.0; 3];
         let mut iters = 0;
         for (e, dt) in errs.iter_mut().zip([1e-4, 5e-5, 2.5e-5]) {
             let ns = (t_end / dt).round() as usize;
-            let (sys, sel, mut nl) = duffing_system();
+            let (sys, sel, mut nl) = duffing();
             let num = integrate(&sys, sel, &mut nl, dt, ns, params, &x0, &v0, duffing_force);
             let refz = duffing_reference(dt, ns, &x0, &v0);
             let scale = refz.iter().map(|z| z[0].abs()).fold(0.0, f64::max);
             *e = num.iter().zip(&refz).map(|(s, z)| (s.x[0] - z[0]).abs()).fold(0.0, f64::max) / scale;
             iters = iters.max(num.len());
         }
-        let p = orders(&errs);
+        let p = orders(errs);
         // the error at dt = 1e-4 is ~3e-3 relative: the next term of the expansion,
         // relative O(3e-3 * ...) and O((w dt)^2) with the stiffest linearised frequency
         // ~ 600 rad/s (w dt = 0.06), moves the observed order by ~0.05 at most (at
@@ -112,49 +42,23 @@ fn hertzian_contact_with_loss_of_contact_matches_rk4_reference() {
     // 1 kg on a Hertz contact kh = 1e9 N/m^1.5 preloaded by 100 N (static deflection
     // 21.5 um, linearised 420 Hz) and shaken by 150 N at 100 Hz: the contact opens
     // during part of every cycle; a soft 1e4 N/m spring and light damping keep it bounded.
-    let sys = Linear { m: vec![vec![1.0]], c: vec![vec![5.0]], k: vec![vec![1.0e4]] };
-    let kh = 1e9;
-    let force = |t: f64, f: &mut [f64]| f[0] = 100.0 + 150.0 * (2.0 * std::f64::consts::PI * 100.0 * t).sin();
-    let ys = (100.0f64 / kh).powf(2.0 / 3.0);
-    let (x0, v0) = ([ys], [0.0]);
+    let (sys, sel, mut nl) = hertz();
+    let (x0, v0) = ([hertz_static_deflection()], [0.0]);
     let t_end: f64 = 0.05;
     let mut errs = [0.0; 3];
     let mut opened = false;
     let dts = [2e-5, 1e-5, 5e-6];
     for (e, dt) in errs.iter_mut().zip(dts) {
         let ns = (t_end / dt).round() as usize;
-        let num = integrate(
-            &sys,
-            Selection::new(1, vec![vec![(0, 1.0)]]).unwrap(),
-            &mut Hertz { kh },
-            dt,
-            ns,
-            NewmarkParams::average_acceleration(),
-            &x0,
-            &v0,
-            force,
-        );
-        let sub = 100;
-        let refz = rk4(
-            |t, z, dz| {
-                let mut f = [0.0];
-                force(t, &mut f);
-                let d = z[0].max(0.0);
-                dz[0] = z[1];
-                dz[1] = f[0] - 5.0 * z[1] - 1.0e4 * z[0] - kh * d * d.sqrt();
-            },
-            &[x0[0], v0[0]],
-            0.0,
-            dt / sub as f64,
-            sub,
-            ns,
-        );
+        let num =
+            integrate(&sys, sel.clone(), &mut nl, dt, ns, NewmarkParams::average_acceleration(), &x0, &v0, hertz_force);
+        let refz = hertz_reference(dt, ns);
         opened |= refz.iter().any(|z| z[0] < 0.0);
         let scale = refz.iter().map(|z| z[0].abs()).fold(0.0, f64::max);
         *e = num.iter().zip(&refz).map(|(s, z)| (s.x[0] - z[0]).abs()).fold(0.0, f64::max) / scale;
     }
     assert!(opened, "the test must exercise loss of contact");
-    let p = orders(&errs);
+    let p = orders(errs);
     eprintln!("hertz: errors {errs:?}, orders {p:?}");
     // f = kh y^1.5 has a singular second derivative at y = 0, so the local error at
     // each contact onset is O(dt^2.5) instead of O(dt^3): the global error is still

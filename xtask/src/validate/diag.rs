@@ -3,16 +3,11 @@
 //! `data/real` (MFPT), including the healthy baseline.
 use super::{Ctx, Row};
 use crate::plot::{Figure, Series, heat_map, line_plot};
-use bearing_kinematics::KinematicGeometry;
 use diag::io::{ReadOptions, read_signal};
-use diag::synth::{ImpulseTrain, impulse_train};
+use diag::synth::impulse_train;
+use diag::testing::{self, mfpt_geometry as mfpt};
 use diag::*;
 use std::f64::consts::PI;
-
-fn mfpt() -> KinematicGeometry {
-    // data/real/README.md: 8 elements, 0.235 in, pitch 1.245 in, 0 deg
-    KinematicGeometry { n_balls: 8, ball_diameter: 0.235 * 0.0254, pitch_diameter: 1.245 * 0.0254, contact_angle: 0.0 }
-}
 
 fn synthetic(ctx: &Ctx, rows: &mut Vec<Row>) -> anyhow::Result<()> {
     // flat-top reads a tone's amplitude half a bin off-centre (ripple 0.01 dB = 0.12 %)
@@ -25,45 +20,12 @@ fn synthetic(ctx: &Ctx, rows: &mut Vec<Row>) -> anyhow::Result<()> {
     let p = s.peaks(1, 50.0, 150.0)[0];
     rows.push(Row::rel("Hann peak frequency (parabolic), tone at 100.125 Hz", p.hz, 100.125, 0.1 * s.df / 100.125));
 
-    let (fs, fr, slip) = (25_600.0, 25.0, 0.99);
-    let f = mfpt().frequencies(fr);
-    let base = ImpulseTrain {
-        fs,
-        duration: 2.0,
-        fault_hz: 0.0,
-        resonance_hz: 7000.0,
-        damping: 0.02,
-        amplitude: 1.0,
-        modulation_hz: 0.0,
-        modulation_depth: 0.0,
-        jitter: 0.005,
-        noise_std: 0.4,
-        seed: 1,
-    };
-    let cases = [
-        ("outer race", ImpulseTrain { fault_hz: f.bpfo * slip, ..base }, Verdict::OuterRace),
-        (
-            "inner race",
-            ImpulseTrain { fault_hz: f.bpfi * slip, modulation_hz: fr * slip, modulation_depth: 0.8, seed: 2, ..base },
-            Verdict::InnerRace,
-        ),
-        (
-            "ball",
-            ImpulseTrain {
-                fault_hz: 2.0 * f.bsf * slip,
-                modulation_hz: f.ftf * slip,
-                modulation_depth: 0.8,
-                seed: 3,
-                ..base
-            },
-            Verdict::Ball,
-        ),
-        ("noise only", ImpulseTrain { seed: 4, ..base }, Verdict::Healthy),
-        ("120 Hz impacts, no sidebands", ImpulseTrain { fault_hz: 120.0, seed: 5, ..base }, Verdict::Healthy),
-    ];
-    for (name, p, want) in cases {
-        let x = impulse_train(&p);
-        if name == "outer race" {
+    let (fs, fr, slip) = (testing::FS, testing::SHAFT_HZ, testing::SLIP);
+    // seeds 1..=5, one per case
+    for (fault, seed) in testing::Fault::ALL.into_iter().zip(1..) {
+        let (name, want) = (fault.name(), fault.verdict());
+        let x = impulse_train(&fault.train(seed));
+        if fault == testing::Fault::OuterRace {
             let k = fast_kurtogram(&x, fs, &KurtogramOptions::default())?;
             let b = k.best;
             rows.push(Row::check(
