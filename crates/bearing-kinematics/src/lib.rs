@@ -19,6 +19,23 @@
 //! - ball spin frequency relative to the cage
 //!   `BSF = d_m / (2 d) |f_i - f_o| (1 - gamma^2)`; a ball defect strikes both races,
 //!   so its line in an envelope spectrum is `2 BSF`.
+//!
+//! # Example
+//!
+//! ```
+//! use bearing_kinematics::KinematicGeometry;
+//! // B7010C angular-contact bearing: 21 balls of 7.5 mm on a 65 mm pitch circle, 15 deg
+//! let g = KinematicGeometry { n_balls: 21, ball_diameter: 7.5e-3, pitch_diameter: 65e-3,
+//!     contact_angle: 15f64.to_radians() };
+//! g.validate().unwrap();
+//! // at 1000 rpm (Hz): BPFO = Z fr (1 - gamma) / 2, BPFI = Z fr (1 + gamma) / 2
+//! let f = g.frequencies(1000.0 / 60.0);
+//! // Li, Cao, Chen (2015), Table 1: 155.5 and 194.5 Hz, printed to 0.1 Hz (+-0.05)
+//! assert!((f.bpfo - 155.5).abs() < 0.05, "{}", f.bpfo);
+//! assert!((f.bpfi - 194.5).abs() < 0.05, "{}", f.bpfi);
+//! // the two ball-pass frequencies add up to Z times the shaft rate
+//! assert!((f.bpfo + f.bpfi - 21.0 * f.shaft).abs() < 1e-9);
+//! ```
 #![warn(missing_docs)]
 
 use std::f64::consts::PI;

@@ -18,7 +18,7 @@
 //!
 //! *Implementation.* Antoni builds the tree with quasi-analytic FIR low/high-pass
 //! filters and decimation. Here every cell's complex envelope is obtained from one FFT of
-//! the record by the frequency-domain band-pass of [`crate::envelope`]
+//! the record by the frequency-domain band-pass of [`crate::envelope`](mod@crate::envelope)
 //! (raised-cosine edges 1/8 of the cell width wide), critically sampled (as many samples
 //! as bins in the cell). This is the same tree, with sharper filters and the same
 //! O(N log N) cost per level; the kurtosis of each cell is computed on its decimated

@@ -15,14 +15,14 @@
 //!    or RMS-averaged amplitude (units).
 //! 2. **Pre-whitening** ([`cepstrum_prewhiten`]): `x_w = IFFT(X/|X|)`, Borghesani et al.
 //!    (2013, MSSP 36); it removes discrete lines and equalises resonances so that
-//!    impulsive content dominates. Used by default in [`identify`], as in the benchmark
+//!    impulsive content dominates. Used by default in [`identify()`], as in the benchmark
 //!    of Smith & Randall (2015, "Rolling element bearing diagnostics using the Case
 //!    Western Reserve University data: a benchmark study", MSSP 64-65).
 //! 3. **Band selection** ([`kurtogram`]): spectral kurtosis (Antoni 2006, MSSP 20) and
 //!    the fast kurtogram on Antoni's 1/3-binary tree (Antoni 2007, "Fast computation of
 //!    the kurtogram for the detection of transient faults", MSSP 21), cells computed by
 //!    FFT-domain band-pass of one FFT of the record.
-//! 4. **Demodulation** ([`envelope`]): zero-phase FFT-domain band-pass with
+//! 4. **Demodulation** ([`envelope`](mod@envelope)): zero-phase FFT-domain band-pass with
 //!    raised-cosine edges, analytic signal (FFT Hilbert transform), envelope and
 //!    squared-envelope spectra (Randall & Antoni 2011, "Rolling element bearing
 //!    diagnostics — a tutorial", MSSP 25), at the record's full resolution `fs/N`.
@@ -42,7 +42,26 @@
 //! are checked against the bytes present and against `io::Limits` before anything is
 //! allocated, and MAT decompression is bounded. `io::write_npy` writes NumPy tables.
 //!
-//! # Example
+//! # Examples
+//!
+//! The squared-envelope spectrum of a synthetic outer-race fault (impacts 1 % below
+//! the BPFO of the MFPT rig's bearing, ringing a 7 kHz resonance in noise) shows its
+//! line at the fault rate:
+//!
+//! ```
+//! use diag::testing::{Fault, FS, SHAFT_HZ, SLIP, mfpt_geometry};
+//! use diag::{Band, EnvelopeKind, Window, envelope_spectrum};
+//! let x = diag::synth::impulse_train(&Fault::OuterRace.train(1));
+//! let bpfo = mfpt_geometry().frequencies(SHAFT_HZ).bpfo; // 81.1 Hz
+//! // demodulate the band around the resonance
+//! let s = envelope_spectrum(&x, FS, &Band::new(6_000.0, 8_000.0), EnvelopeKind::Squared, Window::Hann).unwrap();
+//! let line = s.peaks(1, 20.0, 200.0)[0];
+//! // the strongest line is the fault rate, within one bin (df = 0.5 Hz for 2 s)
+//! assert!((line.hz - SLIP * bpfo).abs() < s.df, "{} Hz", line.hz);
+//! ```
+//!
+//! The same record, identified from scratch (band chosen by the kurtogram, slip
+//! fitted):
 //!
 //! ```
 //! use diag::synth::{impulse_train, ImpulseTrain};

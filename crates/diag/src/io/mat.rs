@@ -15,7 +15,7 @@
 //! part and says so), char, struct arrays, cell arrays. Sparse and object arrays are
 //! listed but not readable. MAT v7.3 files are HDF5 and are rejected with that reason.
 //!
-//! Sizes are checked before allocation (see [`Limits`](super::Limits)): every element's
+//! Sizes are checked before allocation (see [`Limits`]): every element's
 //! byte count against the bytes left in its container; `dims` (non-negative, product
 //! overflow-checked) against the data actually present (numeric arrays) or against one
 //! 8-byte tag per struct field / cell element; the samples, arrays and decompressed bytes
