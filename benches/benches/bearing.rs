@@ -2,7 +2,12 @@
 //! equilibrium, ring forces and 5x5 tangent) of the paper's B7010C (21 balls) and
 //! B7007C (17 balls), a cold evaluation, one with a ball in a defect, and a
 //! stiffness-vs-speed sweep run sequentially and with `evaluate_batch` (rayon over
-//! operating points).
+//! operating points). The `state/` benchmarks are the time-stepping case: the bearing
+//! state (per-ball loads, ring forces, 5x5 tangent) of the B7010C (21 balls) at the
+//! paper-range speed of 12 000 rpm (centrifugal force and gyroscopic moment on),
+//! warm-started from the previous step of a 10 us time step: the cage advances by
+//! `w_c dt` and the ring whirls on a 1 um orbit at the shaft speed, with and without a
+//! 1 mm outer-race defect.
 #![allow(missing_docs)]
 use std::f64::consts::PI;
 use std::hint::black_box;
@@ -105,5 +110,39 @@ fn sweep(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, evaluate, sweep);
+/// One time step of a run: cage angle and ring displacement at step `k`.
+fn step_state(b: &Bearing, n_rpm: f64, k: u64) -> ([f64; 5], OperatingPoint) {
+    let dt = 10e-6;
+    let w = n_rpm * PI / 30.0;
+    let wc = b.kinematics().cage_speed(w, 0.0);
+    let t = k as f64 * dt;
+    let cage = (0.1 + wc * t).rem_euclid(2.0 * PI);
+    let shaft = (w * t).rem_euclid(2.0 * PI);
+    let d = [10e-6, 1e-6 * shaft.cos(), 1e-6 * shaft.sin(), 2e-6 * shaft.sin(), -2e-6 * shaft.cos()];
+    (d, OperatingPoint { shaft_speed: w, cage_angle: cage, shaft_angle: shaft })
+}
+
+fn state(c: &mut Criterion) {
+    let b = Bearing::new(&b7010c(), 1.0, RaceControl::Both).unwrap();
+    let outer = [Defect { race: Race::Outer, position: 0.3, length: 1e-3, depth: 0.5e-3 }];
+    let inner = [Defect { race: Race::Inner, position: 0.3, length: 1e-3, depth: 0.5e-3 }];
+    for (label, defects) in [("healthy", &[][..]), ("1 mm outer defect", &outer[..]), ("1 mm inner defect", &inner[..])]
+    {
+        let mut st = b.new_state();
+        let mut out = BearingOutput::new(&b);
+        let (d, op) = step_state(&b, 12000.0, 0);
+        b.evaluate(&d, &op, defects, &mut st, &mut out).unwrap();
+        let mut k = 0u64;
+        c.bench_function(&format!("state/B7010C 12000 rpm warm, {label}"), |bch| {
+            bch.iter(|| {
+                k += 1;
+                let (d, op) = step_state(&b, 12000.0, k);
+                b.evaluate(black_box(&d), black_box(&op), defects, &mut st, &mut out).unwrap();
+                black_box(out.stiffness[1][1])
+            })
+        });
+    }
+}
+
+criterion_group!(benches, state, evaluate, sweep);
 criterion_main!(benches);
