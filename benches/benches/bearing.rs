@@ -8,12 +8,82 @@
 //! warm-started from the previous step of a 10 us time step: the cage advances by
 //! `w_c dt` and the ring whirls on a 1 um orbit at the shaft speed, with and without a
 //! 1 mm outer-race defect.
+//!
+//! The single-evaluation benchmarks (`state`, `evaluate`) measure the benchmark
+//! thread's CPU time (`CLOCK_THREAD_CPUTIME_ID`), not wall time: on a development
+//! machine shared with other builds, the wall time of a few microseconds mostly
+//! measures the scheduler. The sweep, which compares one thread with several, is
+//! measured in wall time.
 #![allow(missing_docs)]
+// clock_gettime is a libc call; the one unsafe block only reads a clock.
+#![allow(unsafe_code)]
 use std::f64::consts::PI;
 use std::hint::black_box;
 
 use bearing_jones::{Bearing, BearingOutput, BearingType, Defect, Elastic, OperatingPoint, Race, RaceControl};
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::measurement::{Measurement, ValueFormatter};
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+
+/// CPU time of the calling thread (ns).
+struct CpuTime;
+
+fn thread_cpu_ns() -> u64 {
+    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: `ts` is a valid, writable timespec; the clock id is a constant.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    assert_eq!(rc, 0, "clock_gettime(CLOCK_THREAD_CPUTIME_ID)");
+    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
+}
+
+impl Measurement for CpuTime {
+    type Intermediate = u64;
+    type Value = u64;
+    fn start(&self) -> u64 {
+        thread_cpu_ns()
+    }
+    fn end(&self, i: u64) -> u64 {
+        thread_cpu_ns() - i
+    }
+    fn add(&self, a: &u64, b: &u64) -> u64 {
+        a + b
+    }
+    fn zero(&self) -> u64 {
+        0
+    }
+    fn to_f64(&self, v: &u64) -> f64 {
+        *v as f64
+    }
+    fn formatter(&self) -> &dyn ValueFormatter {
+        &CpuFormatter
+    }
+}
+
+struct CpuFormatter;
+
+impl ValueFormatter for CpuFormatter {
+    fn scale_values(&self, ns: f64, values: &mut [f64]) -> &'static str {
+        let (factor, unit) = if ns < 1e3 {
+            (1.0, "ns (cpu)")
+        } else if ns < 1e6 {
+            (1e-3, "us (cpu)")
+        } else {
+            (1e-6, "ms (cpu)")
+        };
+        values.iter_mut().for_each(|v| *v *= factor);
+        unit
+    }
+    fn scale_throughputs(&self, _typical: f64, throughput: &Throughput, values: &mut [f64]) -> &'static str {
+        let n = match *throughput {
+            Throughput::Elements(n) | Throughput::ElementsAndBytes { elements: n, .. } => n,
+            Throughput::Bytes(n) | Throughput::BytesDecimal(n) | Throughput::Bits(n) => n,
+        } as f64;
+        values.iter_mut().for_each(|v| *v = n * 1e9 / *v);
+        "/s (cpu)"
+    }
+    fn scale_for_machines(&self, _values: &mut [f64]) -> &'static str {
+        "ns"
+    }
+}
 
 fn b7010c() -> BearingType {
     BearingType {
@@ -40,7 +110,7 @@ fn b7007c() -> BearingType {
     }
 }
 
-fn evaluate(c: &mut Criterion) {
+fn evaluate(c: &mut Criterion<CpuTime>) {
     for t in [b7010c(), b7007c()] {
         let b = Bearing::new(&t, 1.0, RaceControl::Both).unwrap();
         let mut st = b.new_state();
@@ -122,7 +192,7 @@ fn step_state(b: &Bearing, n_rpm: f64, k: u64) -> ([f64; 5], OperatingPoint) {
     (d, OperatingPoint { shaft_speed: w, cage_angle: cage, shaft_angle: shaft })
 }
 
-fn state(c: &mut Criterion) {
+fn state(c: &mut Criterion<CpuTime>) {
     let b = Bearing::new(&b7010c(), 1.0, RaceControl::Both).unwrap();
     let outer = [Defect { race: Race::Outer, position: 0.3, length: 1e-3, depth: 0.5e-3 }];
     let inner = [Defect { race: Race::Inner, position: 0.3, length: 1e-3, depth: 0.5e-3 }];
@@ -144,5 +214,10 @@ fn state(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, state, evaluate, sweep);
-criterion_main!(benches);
+criterion_group! {
+    name = single;
+    config = Criterion::default().with_measurement(CpuTime);
+    targets = state, evaluate
+}
+criterion_group!(parallel, sweep);
+criterion_main!(single, parallel);
