@@ -3,11 +3,14 @@
 use crate::hertz::{HertzContact, reduced_modulus};
 use crate::{BearingError, BearingType, Defect, OperatingPoint, Race, RaceControl};
 use bearing_kinematics::KinematicGeometry;
-use nalgebra::{Matrix2, SMatrix, Vector2};
+use nalgebra::{Matrix2, Vector2};
 use std::f64::consts::PI;
 
 type V2 = Vector2<f64>;
 type M2 = Matrix2<f64>;
+
+#[cfg(test)]
+pub(crate) mod reference;
 
 /// Default Coulomb coefficient limiting the raceway traction that balances the
 /// gyroscopic moment (see [`Bearing::with_traction_limit`]).
@@ -60,15 +63,46 @@ struct Edge {
     /// Taper widths (rad) at the low and high ends.
     w_lo: f64,
     w_hi: f64,
+    /// `(sin, cos)` of the ends of the untapered interior `[lo + w_lo, hi - w_hi]`,
+    /// narrowed by [`Edge::MARGIN`] (see [`Edge::interior`]).
+    in_lo: (f64, f64),
+    in_hi: (f64, f64),
 }
 
 impl Edge {
     /// Width of the load taper at a raceway edge: 10 degrees.
     const WIDTH: f64 = 10.0 * PI / 180.0;
 
+    /// Margin (rad) by which [`Edge::interior`] narrows the untapered interval: 1e-9
+    /// rad, ten million times the rounding error of its sine test (~1e-16), so that
+    /// every direction it accepts is one where the `atan2` test gives a taper of
+    /// exactly 1 (and the result is the same as with the angle).
+    const MARGIN: f64 = 1e-9;
+
     fn new(alpha0: f64) -> Edge {
         let (lo, w_lo) = if alpha0 > 0.0 { (-alpha0, Edge::WIDTH.min(alpha0)) } else { (-0.5 * PI, Edge::WIDTH) };
-        Edge { lo, hi: 0.5 * PI, w_lo, w_hi: Edge::WIDTH }
+        let hi = 0.5 * PI;
+        let w_hi = Edge::WIDTH;
+        Edge {
+            lo,
+            hi,
+            w_lo,
+            w_hi,
+            in_lo: (lo + w_lo + Edge::MARGIN).sin_cos(),
+            in_hi: (hi - w_hi - Edge::MARGIN).sin_cos(),
+        }
+    }
+
+    /// Whether the unit normal `n = (sin alpha, cos alpha)` lies strictly inside the
+    /// untapered part of the raceway, `lo + w_lo < alpha < hi - w_hi` (narrowed by
+    /// [`Edge::MARGIN`]), without computing `alpha`: `sin(alpha - a) > 0` and
+    /// `sin(b - alpha) > 0` together mean `a < alpha < b` for an interval `b - a < pi`
+    /// (160 degrees at most here).
+    #[inline(always)]
+    fn interior(&self, n: V2) -> bool {
+        let (sa, ca) = self.in_lo;
+        let (sb, cb) = self.in_hi;
+        n.x * ca - n.y * sa > 0.0 && sb * n.y - cb * n.x > 0.0
     }
 
     /// `(s, ds/dalpha)` of the taper at a contact angle inside `(lo, hi)`.
@@ -81,6 +115,61 @@ impl Edge {
         let (b, db) = step((self.hi - alpha) / self.w_hi, self.w_hi);
         (a * b, da * b - a * db)
     }
+}
+
+/// `atan2(y, x)` (rad, in `[-pi, pi]`) by the rational approximation of Cephes'
+/// `atan` (Moshier) on `|t| <= 0.66` with its two argument reductions: relative error
+/// below 2.3e-16 on the reduced argument, a few units in the last place in all (the
+/// test `fast_atan2_agrees_with_std`), at a fraction of the cost of the library call.
+/// Zeros, infinities and NaN go to the library function.
+#[inline]
+// Cephes' coefficients as published (the compiler rounds them to the nearest double)
+#[allow(clippy::excessive_precision)]
+pub(crate) fn atan2(y: f64, x: f64) -> f64 {
+    const P: [f64; 5] = [
+        -8.750608600031904122785e-1,
+        -1.615753718733365076637e1,
+        -7.500855792314704667340e1,
+        -1.228866684490136173410e2,
+        -6.485021904942025371773e1,
+    ];
+    const Q: [f64; 5] = [
+        2.485846490142306297962e1,
+        1.650270098316988542046e2,
+        4.328810604912902668951e2,
+        4.853903996359136964868e2,
+        1.945506571482613964425e2,
+    ];
+    /// `pi/4` minus its double, the bits the reduction `pi/4 + atan((t-1)/(t+1))` adds.
+    const MOREBITS: f64 = 3.061616997868383e-17;
+    let (ax, ay) = (x.abs(), y.abs());
+    let (num, den, swap) = if ay > ax { (ax, ay, true) } else { (ay, ax, false) };
+    if !(den > 0.0 && den.is_finite() && num.is_finite()) {
+        return y.atan2(x);
+    }
+    // atan(t) for t = num / den in [0, 1]
+    let t = num / den;
+    let (u, base, extra) = if t > 0.66 { ((t - 1.0) / (t + 1.0), 0.25 * PI, MOREBITS) } else { (t, 0.0, 0.0) };
+    let z = u * u;
+    let p = (((P[0] * z + P[1]) * z + P[2]) * z + P[3]) * z + P[4];
+    let q = ((((z + Q[0]) * z + Q[1]) * z + Q[2]) * z + Q[3]) * z + Q[4];
+    let mut a = base + (u + u * (z * p / q) + extra);
+    if swap {
+        a = 0.5 * PI - a;
+    }
+    if x < 0.0 {
+        a = PI - a;
+    }
+    a.copysign(y)
+}
+
+/// An angle (rad) wrapped to `[0, 2 pi)` with a floor instead of a remainder (a
+/// rounding of the angle's size different from `rem_euclid`, and several times faster).
+#[inline(always)]
+pub(crate) fn wrap_2pi(angle: f64) -> f64 {
+    let tau = 2.0 * PI;
+    let w = angle - tau * (angle / tau).floor();
+    if w >= tau || w < 0.0 { 0.0 } else { w }
 }
 
 /// The point `rho (sin th, cos th)`.
@@ -115,6 +204,11 @@ pub struct Bearing {
     go: f64,
     /// A0 = (f_i + f_o - 1) D.
     a0: f64,
+    /// The inner groove centre at zero displacement, `A0 (sin alpha_0, cos alpha_0)` (m).
+    a_nominal: [f64; 2],
+    /// `(K_i^(-2/3), K_o^(-2/3))` (m N^(-2/3)): how two Hertz springs in series share
+    /// an interference (cold start).
+    compliance_weights: (f64, f64),
     /// Radius of the locus of inner groove curvature centres (m).
     r_groove_inner: f64,
     /// Raceway contact radii (m): outer (d_m + D cos a0)/2, inner (d_m - D cos a0)/2.
@@ -129,11 +223,23 @@ pub struct Bearing {
     force_scale: f64,
 }
 
-/// Per-ball warm-start storage (ball-centre positions of the last solution).
+/// Per-ball warm-start storage, allocated once by [`Bearing::new_state`]: the last
+/// solution of every ball (its centre, the inner-groove centre it was solved for and
+/// the first-order sensitivity of the one to the other, from which the next solve is
+/// predicted), and the ball pitch angles' sines and cosines. Structure of arrays, one
+/// entry per ball.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BearingState {
+    /// Ball centre `X` (m) of the last solution.
     x: Vec<[f64; 2]>,
     valid: Vec<bool>,
+    /// Inner-groove centre `A` (m) of the last solution.
+    a: Vec<[f64; 2]>,
+    /// `dX/dA = (G_i + G_o)^-1 G_i` (-) at the last solution, row-major.
+    sens: Vec<[f64; 4]>,
+    /// `(sin, cos)` of the pitch angle `2 pi k / Z` of ball `k` (its azimuth minus the
+    /// cage angle).
+    pitch: Vec<(f64, f64)>,
     /// Newton iterations spent in the last `evaluate` (all balls).
     pub iterations: usize,
 }
@@ -198,14 +304,73 @@ impl BearingOutput {
 }
 
 /// Ball loads, speeds and derived constants of one operating point.
-#[derive(Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 struct BallEnv {
     /// Centrifugal force (N).
     fc: f64,
+    /// Outer-contact deflection under the centrifugal force alone, `(F_c / K_o)^(2/3)` (m).
+    sink: f64,
     /// lambda_i M_g / D (N).
     ti: f64,
     /// lambda_o M_g / D (N).
     to: f64,
+}
+
+/// Progress of one ball through the lockstep iterations of [`Bearing::evaluate`].
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Phase {
+    /// At `x`, to be evaluated (or evaluated, to be stepped).
+    Start,
+    /// At the trial point `x` of a full Newton step from a residual of squared norm `rn2`.
+    Trial,
+    /// Converged.
+    Done,
+    /// Left to the full solve.
+    Slow,
+}
+
+/// One ball in the lockstep iterations of [`Bearing::evaluate`].
+struct Lane {
+    phi: f64,
+    ta: [f64; 5],
+    tr: [f64; 5],
+    a: V2,
+    gaps: (f64, f64),
+    starts: [Option<V2>; 2],
+    x: V2,
+    r: V2,
+    rn2: f64,
+    ci: ContactEval,
+    co: ContactEval,
+    phase: Phase,
+}
+
+impl Lane {
+    fn empty() -> Lane {
+        let c = ContactEval::open(0.0, V2::zeros());
+        Lane {
+            phi: 0.0,
+            ta: [0.0; 5],
+            tr: [0.0; 5],
+            a: V2::zeros(),
+            gaps: (0.0, 0.0),
+            starts: [None; 2],
+            x: V2::zeros(),
+            r: V2::zeros(),
+            rn2: 0.0,
+            ci: c,
+            co: c,
+            phase: Phase::Done,
+        }
+    }
+}
+
+/// Outcome of [`Bearing::newton_step`].
+enum Step {
+    Done((V2, ContactEval, ContactEval)),
+    Moved(V2),
+    Try(V2),
+    Fail,
 }
 
 /// Value and derivative of one contact's force on the ball, `h(v) = Q n + c t`, as a
@@ -218,6 +383,16 @@ struct ContactEval {
     q: f64,
     dist: f64,
     n: V2,
+    /// `dQ/dv` (N/m).
+    qv: V2,
+}
+
+impl ContactEval {
+    /// An open contact (no load) at distance `dist` along `n`.
+    #[inline(always)]
+    fn open(dist: f64, n: V2) -> ContactEval {
+        ContactEval { h: V2::zeros(), g: M2::zeros(), q: 0.0, dist, n, qv: V2::zeros() }
+    }
 }
 
 impl Bearing {
@@ -269,6 +444,12 @@ impl Bearing {
             gi: (t.f_inner - 0.5) * d,
             go: (t.f_outer - 0.5) * d,
             a0: (t.f_inner + t.f_outer - 1.0) * d,
+            a_nominal: {
+                let (sa0, ca0) = a0.sin_cos();
+                let a0d = (t.f_inner + t.f_outer - 1.0) * d;
+                [a0d * sa0, a0d * ca0]
+            },
+            compliance_weights: (hertz_inner.stiffness.powf(-2.0 / 3.0), hertz_outer.stiffness.powf(-2.0 / 3.0)),
             r_groove_inner: 0.5 * dm + (t.f_inner - 0.5) * d * a0.cos(),
             r_race_outer: 0.5 * (dm + d * a0.cos()),
             r_race_inner: 0.5 * (dm - d * a0.cos()),
@@ -376,7 +557,20 @@ impl Bearing {
 
     /// Warm-start storage for this bearing.
     pub fn new_state(&self) -> BearingState {
-        BearingState { x: vec![[0.0; 2]; self.z], valid: vec![false; self.z], iterations: 0 }
+        BearingState {
+            x: vec![[0.0; 2]; self.z],
+            valid: vec![false; self.z],
+            a: vec![[0.0; 2]; self.z],
+            sens: vec![[0.0; 4]; self.z],
+            pitch: (0..self.z).map(|k| self.pitch_angle(k).sin_cos()).collect(),
+            iterations: 0,
+        }
+    }
+
+    /// Pitch angle `2 pi k / Z` (rad) of ball `k`: its azimuth minus the cage angle.
+    #[inline(always)]
+    fn pitch_angle(&self, k: usize) -> f64 {
+        2.0 * PI * k as f64 / self.z as f64
     }
 
     /// Centrifugal force `F_c = m d_m w_c^2 / 2` (N) and gyroscopic moment
@@ -397,7 +591,8 @@ impl Bearing {
 
     fn env(&self, shaft_speed: f64) -> BallEnv {
         let (fc, mg) = self.ball_loads(shaft_speed);
-        BallEnv { fc, ti: self.lambda_i * mg / self.d, to: self.lambda_o * mg / self.d }
+        let sink = (fc / self.hertz_outer.stiffness).powf(2.0 / 3.0);
+        BallEnv { fc, sink, ti: self.lambda_i * mg / self.d, to: self.lambda_o * mg / self.d }
     }
 
     /// One contact: `v` from the groove curvature centre to the ball centre (outer) or
@@ -423,24 +618,58 @@ impl Bearing {
     #[inline(always)]
     fn contact(hz: &HertzContact, v: V2, gap: f64, traction: f64, mu: f64, edge: &Edge) -> ContactEval {
         let dist = v.norm();
-        let n = if dist > 0.0 { v / dist } else { V2::new(0.0, 1.0) };
+        let inv_dist = 1.0 / dist;
+        let n = if dist > 0.0 { v * inv_dist } else { V2::new(0.0, 1.0) };
         let delta = dist - gap;
-        let alpha = n.x.atan2(n.y);
-        if delta <= 0.0 || dist <= 0.0 || alpha <= edge.lo || alpha >= edge.hi {
-            return ContactEval { h: V2::zeros(), g: M2::zeros(), q: 0.0, dist, n };
+        if delta <= 0.0 || dist <= 0.0 {
+            return ContactEval::open(dist, n);
         }
-        let (s, ds) = edge.taper(alpha);
+        // The taper is exactly 1 inside the untapered part of the raceway, which is
+        // tested on the normal itself; the angle is needed only near the edges.
+        let (s, ds) = if edge.interior(n) {
+            (1.0, 0.0)
+        } else {
+            let alpha = atan2(n.x, n.y);
+            if alpha <= edge.lo || alpha >= edge.hi {
+                return ContactEval::open(dist, n);
+            }
+            edge.taper(alpha)
+        };
         let sd = delta.sqrt();
         let q0 = hz.stiffness * delta * sd;
         let q = s * q0;
         let t = V2::new(n.y, -n.x);
-        // dQ/dv as a row: along n from the deflection, along t from the taper
-        let qv = n.transpose() * (1.5 * hz.stiffness * sd * s) + t.transpose() * (q0 * ds / dist);
+        // dQ/dv: along n from the deflection, along t from the taper
+        let qv = n * (1.5 * hz.stiffness * sd * s) + t * (q0 * ds * inv_dist);
         let (c, dcdq) = if traction <= mu * q { (traction, 0.0) } else { (mu * q, mu) };
-        let p = M2::identity() - n * n.transpose();
-        let j = M2::new(0.0, 1.0, -1.0, 0.0);
-        let g = n * qv + p * (q / dist) + t * qv * dcdq + (j * p) * (c / dist);
-        ContactEval { h: n * q + t * c, g, q, dist, n }
+        // G = (n + dcdq t) qv^T + (Q/|v|) P + (c/|v|) J P with, for the unit n,
+        // P = I - n n^T = [[n2^2, -n1 n2], [-n1 n2, n1^2]] and
+        // J P = J - t n^T = [[-n1 n2, n1^2], [-n2^2, n1 n2]]
+        let (qd, cd) = (q * inv_dist, c * inv_dist);
+        let w = n + t * dcdq;
+        let (xx, xy, yy) = (n.x * n.x, n.x * n.y, n.y * n.y);
+        let g = M2::new(
+            w.x * qv.x + qd * yy - cd * xy,
+            w.x * qv.y - qd * xy + cd * xx,
+            w.y * qv.x - qd * xy - cd * yy,
+            w.y * qv.y + qd * xx + cd * xy,
+        );
+        ContactEval { h: n * q + t * c, g, q, dist, n, qv }
+    }
+
+    /// The contact `c` moved by `dv` (its vector `v` to `v + dv`), to first order:
+    /// `h + G dv`, `Q + q_v . dv`, the normal turned by `P dv / |v|`; the Jacobian is
+    /// kept. Used for the last, sub-tolerance Newton correction, where the neglected
+    /// second-order terms are below rounding.
+    #[inline(always)]
+    fn shifted(c: &ContactEval, dv: V2) -> ContactEval {
+        if c.q == 0.0 {
+            let dist = (c.n * c.dist + dv).norm();
+            return ContactEval { dist, ..*c };
+        }
+        let along = c.n.dot(&dv);
+        let n = c.n + (dv - c.n * along) / c.dist;
+        ContactEval { h: c.h + c.g * dv, g: c.g, q: c.q + c.qv.dot(&dv), dist: c.dist + along, n, qv: c.qv }
     }
 
     /// Residual of ball equilibrium `R(X) = h_i(A - X) - h_o(X) + F_c e_r` and the two
@@ -456,16 +685,15 @@ impl Bearing {
     /// A cold starting point: the ball on the line of groove centres, the total
     /// interference shared as between two Hertz springs in series, or (no
     /// interference) pushed onto the outer race by the centrifugal force.
-    fn cold_start(&self, a: V2, gaps: (f64, f64), fc: f64) -> V2 {
+    fn cold_start(&self, a: V2, gaps: (f64, f64), env: &BallEnv) -> V2 {
         let na = a.norm();
         let dir = if na > 0.0 { a / na } else { V2::new(0.0, 1.0) };
         let total = na - gaps.0 - gaps.1;
-        let (ki, ko) = (self.hertz_inner.stiffness, self.hertz_outer.stiffness);
-        let (wi, wo) = (ki.powf(-2.0 / 3.0), ko.powf(-2.0 / 3.0));
+        let (wi, wo) = self.compliance_weights;
         let delta_o = if total > 0.0 {
-            total * wo / (wi + wo) + (fc / ko).powf(2.0 / 3.0)
-        } else if fc > 0.0 {
-            (fc / ko).powf(2.0 / 3.0)
+            total * wo / (wi + wo) + env.sink
+        } else if env.fc > 0.0 {
+            env.sink
         } else {
             // free ball at rest: share the clearance, both contacts open
             total * wo / (wi + wo)
@@ -492,41 +720,40 @@ impl Bearing {
     /// Hertz contact is stiff in `rho`, and a straight step would leave the circle and
     /// be cut back at every iteration. Polar Jacobian `dR/d(rho, th) = -(G_i + G_o)
     /// [n, rho t]`. Convergence when `|R| <= 1e-13 F_ref` or a full step is below
-    /// `1e-13 D`.
-    fn newton(&self, mut x: V2, a: V2, gaps: (f64, f64), env: &BallEnv, scale: f64, iters: &mut usize) -> Option<V2> {
-        let tol_x = 1e-13 * self.d;
+    /// `1e-13 D`; in the latter case the contacts are carried to the corrected centre
+    /// to first order ([`Bearing::shifted`]) instead of being evaluated again.
+    /// Returns the centre and its two contacts.
+    fn newton(
+        &self,
+        mut x: V2,
+        a: V2,
+        gaps: (f64, f64),
+        env: &BallEnv,
+        scale: f64,
+        iters: &mut usize,
+    ) -> Option<(V2, ContactEval, ContactEval)> {
         let (mut r, mut ci, mut co) = self.residual(x, a, gaps, env, scale);
         for _ in 0..60 {
-            *iters += 1;
-            let rn = r.norm();
-            if rn <= self.force_tolerance(ci.q, co.q, env.fc * scale) {
-                return Some(x);
-            }
+            let rn2 = r.norm_squared();
             let g = ci.g + co.g;
-            if ci.q == 0.0 && co.q == 0.0 {
-                // No contact: only the centrifugal force acts; put the ball onto the
-                // outer race along its current direction.
-                if env.fc * scale == 0.0 {
-                    return Some(x); // a free ball at rest: any position is an equilibrium
+            match self.newton_step(x, r, &ci, &co, a, gaps, env, scale, iters) {
+                Step::Done(sol) => return Some(sol),
+                Step::Fail => return None,
+                Step::Moved(xn) => {
+                    x = xn;
+                    (r, ci, co) = self.residual(x, a, gaps, env, scale);
+                    continue;
                 }
-                let rho = x.norm();
-                let dir = if rho > 0.0 { x / rho } else { V2::new(0.0, 1.0) };
-                x = dir * (gaps.1 + (env.fc * scale / self.hertz_outer.stiffness).powf(2.0 / 3.0));
-                (r, ci, co) = self.residual(x, a, gaps, env, scale);
-                continue;
-            }
-            let inv = g.try_inverse()?;
-            let dx = inv * r;
-            if dx.norm() <= tol_x {
-                return Some(x + dx);
-            }
-            let xt = x + dx;
-            let (rt, cit, cot) = self.residual(xt, a, gaps, env, scale);
-            if rt.norm() < rn * (1.0 - 1e-4) {
-                (x, r, ci, co) = (xt, rt, cit, cot);
-                continue;
+                Step::Try(xt) => {
+                    let (rt, cit, cot) = self.residual(xt, a, gaps, env, scale);
+                    if Self::decreased(&rt, rn2) {
+                        (x, r, ci, co) = (xt, rt, cit, cot);
+                        continue;
+                    }
+                }
             }
             // Polar step with backtracking.
+            let rn = rn2.sqrt();
             let rho = x.norm();
             let th = x.x.atan2(x.y);
             let (sn, cs) = th.sin_cos();
@@ -553,25 +780,101 @@ impl Bearing {
         None
     }
 
+    /// Whether the residual `rt` is below `(1 - 1e-4)` of the one of squared norm `rn2`
+    /// (the acceptance of a full Newton step).
+    #[inline(always)]
+    fn decreased(rt: &V2, rn2: f64) -> bool {
+        rt.norm_squared() < rn2 * (1.0 - 1e-4f64).powi(2)
+    }
+
+    /// One iteration of [`Bearing::newton`] up to its full Cartesian step, at `x` with
+    /// residual `r` and contacts `ci`, `co`: converged (`Done`), a new point without
+    /// contact (`Moved`: the ball put onto the outer race), the full step to try
+    /// (`Try`), or no step (`Fail`: a singular Jacobian). Counts the iteration.
+    #[inline(always)]
+    fn newton_step(
+        &self,
+        x: V2,
+        r: V2,
+        ci: &ContactEval,
+        co: &ContactEval,
+        a: V2,
+        gaps: (f64, f64),
+        env: &BallEnv,
+        scale: f64,
+        iters: &mut usize,
+    ) -> Step {
+        *iters += 1;
+        // the tests compare squared norms (no square roots)
+        if r.norm_squared() <= self.force_tolerance(ci.q, co.q, env.fc * scale).powi(2) {
+            return Step::Done((x, *ci, *co));
+        }
+        if ci.q == 0.0 && co.q == 0.0 {
+            // No contact: only the centrifugal force acts; put the ball onto the
+            // outer race along its current direction.
+            if env.fc * scale == 0.0 {
+                return Step::Done((x, *ci, *co)); // a free ball at rest: any position is an equilibrium
+            }
+            let rho = x.norm();
+            let dir = if rho > 0.0 { x / rho } else { V2::new(0.0, 1.0) };
+            let sink =
+                if scale == 1.0 { env.sink } else { (env.fc * scale / self.hertz_outer.stiffness).powf(2.0 / 3.0) };
+            return Step::Moved(dir * (gaps.1 + sink));
+        }
+        let Some(inv) = (ci.g + co.g).try_inverse() else { return Step::Fail };
+        let dx = inv * r;
+        if dx.norm_squared() <= (1e-13 * self.d).powi(2) {
+            // carry the contacts along unless the step changes a load by more than
+            // 1e-6 of itself (a contact at its onset), where they are evaluated anew
+            let (si, so) = (Self::shifted(ci, -dx), Self::shifted(co, dx));
+            let small = |a: &ContactEval, b: &ContactEval| (a.q - b.q).abs() <= 1e-6 * a.q;
+            if small(ci, &si) && small(co, &so) {
+                return Step::Done((x + dx, si, so));
+            }
+            let (_, ci, co) = self.residual(x + dx, a, gaps, env, scale);
+            return Step::Done((x + dx, ci, co));
+        }
+        Step::Try(x + dx)
+    }
+
     /// Solves ball equilibrium, trying the warm start, then a cold start, then the
     /// bracketed polar search ([`Bearing::bracketed`]), then speed continuation from
     /// the zero-speed solution.
-    fn solve_ball(&self, x0: Option<V2>, a: V2, gaps: (f64, f64), env: &BallEnv, iters: &mut usize) -> Option<V2> {
-        if let Some(x) = x0.and_then(|x0| self.newton(x0, a, gaps, env, 1.0, iters)) {
-            return Some(x);
+    ///
+    /// `starts`: the predicted centre (the last solution moved by its first-order
+    /// sensitivity to `A`) and the last solution itself; either may be absent.
+    fn solve_ball(
+        &self,
+        starts: [Option<V2>; 2],
+        a: V2,
+        gaps: (f64, f64),
+        env: &BallEnv,
+        iters: &mut usize,
+    ) -> Option<(V2, ContactEval, ContactEval)> {
+        for (i, x0) in starts.iter().enumerate() {
+            if let Some(x0) = *x0
+                && (i == 0 || starts[0] != Some(x0))
+                && let Some(sol) = self.newton(x0, a, gaps, env, 1.0, iters)
+            {
+                return Some(sol);
+            }
         }
-        let xc = self.cold_start(a, gaps, env.fc);
-        if let Some(x) = self.newton(xc, a, gaps, env, 1.0, iters) {
-            return Some(x);
+        let xc = self.cold_start(a, gaps, env);
+        if let Some(sol) = self.newton(xc, a, gaps, env, 1.0, iters) {
+            return Some(sol);
         }
+        let fin = |x: V2| {
+            let (_, ci, co) = self.residual(x, a, gaps, env, 1.0);
+            (x, ci, co)
+        };
         if let Some(x) = self.bracketed(a, gaps, env, iters) {
-            return Some(x);
+            return Some(fin(x));
         }
-        let mut x = self.cold_start(a, gaps, 0.0);
+        let mut x = self.cold_start(a, gaps, &BallEnv { fc: 0.0, sink: 0.0, ..*env });
         for s in 0..=16 {
-            x = self.newton(x, a, gaps, env, s as f64 / 16.0, iters)?;
+            x = self.newton(x, a, gaps, env, s as f64 / 16.0, iters)?.0;
         }
-        Some(x)
+        Some(fin(x))
     }
 
     /// Radial force balance of a ball centred at `rho (sin th, cos th)` about the outer
@@ -670,7 +973,7 @@ impl Bearing {
     /// Newton's steps creep.
     fn bracketed(&self, a: V2, gaps: (f64, f64), env: &BallEnv, iters: &mut usize) -> Option<V2> {
         let x = self.bracketed_only(a, gaps, env, iters)?;
-        Some(self.newton(x, a, gaps, env, 1.0, iters).unwrap_or(x))
+        Some(self.newton(x, a, gaps, env, 1.0, iters).map_or(x, |sol| sol.0))
     }
 
     /// The bracketed search of [`Bearing::bracketed`] without the Newton polish.
@@ -678,7 +981,7 @@ impl Bearing {
         // the outer contact exists for normals between the reverse-flank limit and 90 deg
         let th_max = 0.5 * PI - 1e-3;
         let th_min = self.edge.lo.max(-th_max);
-        let rho_start = gaps.1 + (env.fc / self.hertz_outer.stiffness).powf(2.0 / 3.0);
+        let rho_start = gaps.1 + env.sink;
         let mut rho_guess = rho_start;
         // g(th) with the radius of radial balance; None if that has no root.
         let g_at = |th: f64, rho_guess: &mut f64, iters: &mut usize| -> Option<(f64, f64, V2)> {
@@ -805,8 +1108,10 @@ impl Bearing {
     }
 
     /// Ball `k`'s azimuth, its map `T_k` (rows `ta` axial, `tr` radial), the inner
-    /// groove centre `A` relative to the outer one and the contact gaps.
-    #[inline(always)]
+    /// groove centre `A` relative to the outer one and the contact gaps; the azimuth's
+    /// sine and cosine by angle addition from the cage angle's and the pitch angle's
+    /// (as [`Bearing::evaluate`] does).
+    #[cfg(test)]
     fn ball_frame(
         &self,
         k: usize,
@@ -814,24 +1119,39 @@ impl Bearing {
         op: &OperatingPoint,
         defects: &[Defect],
     ) -> (f64, [f64; 5], [f64; 5], V2, (f64, f64)) {
+        let phi = op.cage_angle + self.pitch_angle(k);
+        let (sp, cp) = Self::add_angles(op.cage_angle.sin_cos(), self.pitch_angle(k).sin_cos());
+        let (ta, tr, a) = self.frame(sp, cp, delta);
+        (phi, ta, tr, a, self.gaps(phi, op.shaft_angle, defects))
+    }
+
+    /// `(sin, cos)` of `x + y` from those of `x` and `y`.
+    #[inline(always)]
+    fn add_angles((sx, cx): (f64, f64), (sy, cy): (f64, f64)) -> (f64, f64) {
+        (sx * cy + cx * sy, cx * cy - sx * sy)
+    }
+
+    /// The map `T_k` of a ball at azimuth `phi` (`sp`, `cp` its sine and cosine),
+    /// rows `ta` (axial) and `tr` (radial), and the inner groove centre `A` (m)
+    /// relative to the outer one at the displacement `delta`.
+    #[inline(always)]
+    fn frame(&self, sp: f64, cp: f64, delta: &[f64; 5]) -> ([f64; 5], [f64; 5], V2) {
         let s = self.sign;
-        let rg = self.r_groove_inner;
-        let (sa0, ca0) = self.alpha0.sin_cos();
-        let phi = op.cage_angle + 2.0 * PI * k as f64 / self.z as f64;
-        let (sp, cp) = phi.sin_cos();
-        // T_k rows: axial (local, along axial_sign x) and radial.
-        let ta = [s, 0.0, 0.0, s * rg * sp, -s * rg * cp];
+        let srg = s * self.r_groove_inner;
+        let ta = [s, 0.0, 0.0, srg * sp, -srg * cp];
         let tr = [0.0, cp, sp, 0.0, 0.0];
-        let mut ua = 0.0;
-        let mut ur = 0.0;
-        for j in 0..5 {
-            ua += ta[j] * delta[j];
-            ur += tr[j] * delta[j];
-        }
-        let a = V2::new(self.a0 * sa0 + ua, self.a0 * ca0 + ur);
-        let (dsi, dso) =
-            if defects.is_empty() { (0.0, 0.0) } else { self.defect_offsets(phi, op.shaft_angle, defects) };
-        (phi, ta, tr, a, (self.gi + dsi, self.go + dso))
+        // T_k delta with the zeros of T_k skipped
+        let ua = s * delta[0] + ta[3] * delta[3] + ta[4] * delta[4];
+        let ur = cp * delta[1] + sp * delta[2];
+        (ta, tr, V2::new(self.a_nominal[0] + ua, self.a_nominal[1] + ur))
+    }
+
+    /// The contact gaps `((f_i - 1/2) D + Delta_si, (f_o - 1/2) D + Delta_so)` (m) of a
+    /// ball at azimuth `phi` (rad).
+    #[inline(always)]
+    fn gaps(&self, phi: f64, shaft_angle: f64, defects: &[Defect]) -> (f64, f64) {
+        let (dsi, dso) = if defects.is_empty() { (0.0, 0.0) } else { self.defect_offsets(phi, shaft_angle, defects) };
+        (self.gi + dsi, self.go + dso)
     }
 
     /// Test support: per ball of the last evaluation in `state`, the equilibrium residual
@@ -873,7 +1193,7 @@ impl Bearing {
         let env = self.env(op.shaft_speed);
         let (_, _, _, a, gaps) = self.ball_frame(k, delta, op, &[]);
         let mut it = 0;
-        let n = self.newton(self.cold_start(a, gaps, env.fc), a, gaps, &env, 1.0, &mut it);
+        let n = self.newton(self.cold_start(a, gaps, &env), a, gaps, &env, 1.0, &mut it).map(|sol| sol.0);
         let b = self.bracketed_only(a, gaps, &env, &mut it);
         let loaded = n.is_some_and(|x| {
             let (_, ci, co) = self.residual(x, a, gaps, &env, 1.0);
@@ -893,7 +1213,7 @@ impl Bearing {
                 Race::Inner => (self.r_race_inner, df.position + shaft_angle),
             };
             let span = df.length / rr;
-            let psi = (phi - start).rem_euclid(2.0 * PI);
+            let psi = wrap_2pi(phi - start);
             if psi >= span {
                 continue;
             }
@@ -1093,66 +1413,150 @@ impl Bearing {
         }
         self.validate_defects(defects)?;
         let env = self.env(op.shaft_speed);
+        let cage = op.cage_angle.sin_cos();
         let mut force = [0.0; 5];
-        let mut kmat = SMatrix::<f64, 5, 5>::zeros();
+        let mut kmat = [[0.0; 5]; 5];
         let mut iters = 0usize;
-        for k in 0..self.z {
-            let (phi, ta, tr, a, gaps) = self.ball_frame(k, delta, op, defects);
-            let x0 = state.valid[k].then(|| V2::new(state.x[k][0], state.x[k][1]));
-            let x = match self.solve_ball(x0, a, gaps, &env, &mut iters) {
-                Some(x) => x,
-                None => {
-                    state.valid[k] = false;
-                    let (r, _, _) =
-                        self.residual(x0.unwrap_or_else(|| self.cold_start(a, gaps, env.fc)), a, gaps, &env, 1.0);
-                    return Err(BearingError::NotConverged { ball: k, iterations: iters, residual: r.norm() });
-                }
-            };
-            state.x[k] = [x.x, x.y];
-            state.valid[k] = true;
-            let (_, ci, co) = self.residual(x, a, gaps, &env, 1.0);
-            let f = ci.h;
-            let sum = ci.g + co.g;
-            let dfda = if ci.q > 0.0 && co.q > 0.0 {
-                match sum.try_inverse() {
-                    Some(inv) => ci.g * inv * co.g,
-                    None => M2::zeros(),
-                }
-            } else {
-                M2::zeros()
-            };
-            for i in 0..5 {
-                force[i] += ta[i] * f.x + tr[i] * f.y;
+        // The balls are solved in groups of `LANES`, the first two Newton iterations
+        // (all a warm-started ball needs) in lockstep: the groups' contact evaluations
+        // are independent and their long-latency square roots and divisions overlap.
+        // A ball not converged after them goes through the full solve
+        // ([`Bearing::solve_ball`]); the arithmetic is that of `newton`, so the
+        // result is the same as solving ball by ball.
+        const LANES: usize = 8;
+        let mut lanes: [Lane; LANES] = std::array::from_fn(|_| Lane::empty());
+        for k0 in (0..self.z).step_by(LANES) {
+            let m = LANES.min(self.z - k0);
+            for (j, l) in lanes[..m].iter_mut().enumerate() {
+                let k = k0 + j;
+                l.phi = op.cage_angle + self.pitch_angle(k);
+                let (sp, cp) = Self::add_angles(cage, state.pitch[k]);
+                (l.ta, l.tr, l.a) = self.frame(sp, cp, delta);
+                l.gaps = self.gaps(l.phi, op.shaft_angle, defects);
+                // starts: the last solution moved by dX/dA (A - A_last), and the last one
+                l.starts = if state.valid[k] {
+                    let (x, al, sn) = (state.x[k], state.a[k], state.sens[k]);
+                    let (da0, da1) = (l.a.x - al[0], l.a.y - al[1]);
+                    let pred = V2::new(x[0] + sn[0] * da0 + sn[1] * da1, x[1] + sn[2] * da0 + sn[3] * da1);
+                    [Some(pred), Some(V2::new(x[0], x[1]))]
+                } else {
+                    [None, None]
+                };
+                l.x = l.starts[0].unwrap_or_else(|| self.cold_start(l.a, l.gaps, &env));
+                l.phase = Phase::Start;
             }
-            // K += T^T D T with T = [ta; tr].
-            for i in 0..5 {
-                let ra = ta[i] * dfda[(0, 0)] + tr[i] * dfda[(1, 0)];
-                let rr = ta[i] * dfda[(0, 1)] + tr[i] * dfda[(1, 1)];
-                if ra == 0.0 && rr == 0.0 {
-                    continue;
+            // two lockstep Newton iterations: evaluate, then step
+            for _ in 0..2 {
+                for l in lanes[..m].iter_mut().filter(|l| l.phase == Phase::Start || l.phase == Phase::Trial) {
+                    let (r, ci, co) = self.residual(l.x, l.a, l.gaps, &env, 1.0);
+                    if l.phase == Phase::Trial && !Self::decreased(&r, l.rn2) {
+                        l.phase = Phase::Slow;
+                        continue;
+                    }
+                    (l.r, l.ci, l.co) = (r, ci, co);
+                    l.phase = Phase::Start;
                 }
-                for j in 0..5 {
-                    kmat[(i, j)] += ra * ta[j] + rr * tr[j];
+                for l in lanes[..m].iter_mut().filter(|l| l.phase == Phase::Start) {
+                    l.rn2 = l.r.norm_squared();
+                    l.phase = match self.newton_step(l.x, l.r, &l.ci, &l.co, l.a, l.gaps, &env, 1.0, &mut iters) {
+                        Step::Done((x, ci, co)) => {
+                            (l.x, l.ci, l.co) = (x, ci, co);
+                            Phase::Done
+                        }
+                        Step::Try(xt) => {
+                            l.x = xt;
+                            Phase::Trial
+                        }
+                        Step::Moved(_) | Step::Fail => Phase::Slow,
+                    };
                 }
             }
-            let angle_outer = if co.q > 0.0 || co.dist > 0.0 { co.n.x.atan2(co.n.y) } else { self.alpha0 };
-            let angle_inner = if ci.dist > 0.0 { ci.n.x.atan2(ci.n.y) } else { self.alpha0 };
-            out.balls[k] = BallOutput {
-                azimuth: bearing_kinematics::wrap_2pi(phi),
-                q_inner: ci.q,
-                q_outer: co.q,
-                angle_inner,
-                angle_outer,
-            };
+            for (j, l) in lanes[..m].iter_mut().enumerate() {
+                let k = k0 + j;
+                if l.phase != Phase::Done {
+                    // a ball that needs more iterations goes on from its trial point,
+                    // one that did not converge that way through the full solve
+                    let more = if l.phase == Phase::Trial {
+                        self.newton(l.x, l.a, l.gaps, &env, 1.0, &mut iters)
+                    } else {
+                        None
+                    };
+                    let Some((x, ci, co)) = more.or_else(|| self.solve_ball(l.starts, l.a, l.gaps, &env, &mut iters))
+                    else {
+                        state.valid[k] = false;
+                        let x0 = l.starts[1].unwrap_or_else(|| self.cold_start(l.a, l.gaps, &env));
+                        let (r, _, _) = self.residual(x0, l.a, l.gaps, &env, 1.0);
+                        return Err(BearingError::NotConverged { ball: k, iterations: iters, residual: r.norm() });
+                    };
+                    (l.x, l.ci, l.co) = (x, ci, co);
+                }
+                let (x, a, ci, co, ta, tr, phi) = (l.x, l.a, &l.ci, &l.co, &l.ta, &l.tr, l.phi);
+                self.finish_ball(k, x, a, ci, co, ta, tr, phi, state, out, &mut force, &mut kmat);
+            }
         }
         state.iterations = iters;
         out.force = force;
-        for i in 0..5 {
-            for j in 0..5 {
-                out.stiffness[i][j] = kmat[(i, j)];
+        out.stiffness = kmat;
+        Ok(())
+    }
+
+    /// Stores ball `k`'s solution (centre `x` for the groove centre `a`, contacts `ci`,
+    /// `co`) as the next warm start and its output, and adds its share to the ring
+    /// force and the tangent.
+    #[inline(always)]
+    fn finish_ball(
+        &self,
+        k: usize,
+        x: V2,
+        a: V2,
+        ci: &ContactEval,
+        co: &ContactEval,
+        ta: &[f64; 5],
+        tr: &[f64; 5],
+        phi: f64,
+        state: &mut BearingState,
+        out: &mut BearingOutput,
+        force: &mut [f64; 5],
+        kmat: &mut [[f64; 5]; 5],
+    ) {
+        let f = ci.h;
+        let inv = (ci.g + co.g).try_inverse();
+        let dfda = match inv {
+            Some(inv) if ci.q > 0.0 && co.q > 0.0 => ci.g * inv * co.g,
+            _ => M2::zeros(),
+        };
+        let sens = inv.map_or(M2::zeros(), |inv| inv * ci.g);
+        state.x[k] = [x.x, x.y];
+        state.a[k] = [a.x, a.y];
+        state.sens[k] = [sens[(0, 0)], sens[(0, 1)], sens[(1, 0)], sens[(1, 1)]];
+        state.valid[k] = true;
+        // force += T^T f and K += T^T D T, T = [ta; tr]: ta is zero at 1, 2 and tr
+        // at 0, 3, 4, so every product is one term
+        const AX: [usize; 3] = [0, 3, 4];
+        const RA: [usize; 2] = [1, 2];
+        for i in AX {
+            force[i] += ta[i] * f.x;
+        }
+        for i in RA {
+            force[i] += tr[i] * f.y;
+        }
+        if dfda != M2::zeros() {
+            for (rows, t, col) in [(&AX[..], ta, 0), (&RA[..], tr, 1)] {
+                for &i in rows {
+                    let ra = t[i] * dfda[(col, 0)];
+                    let rr = t[i] * dfda[(col, 1)];
+                    for j in AX {
+                        kmat[i][j] += ra * ta[j];
+                    }
+                    for j in RA {
+                        kmat[i][j] += rr * tr[j];
+                    }
+                }
             }
         }
-        Ok(())
+        let angle_outer = if co.q > 0.0 || co.dist > 0.0 { atan2(co.n.x, co.n.y) } else { self.alpha0 };
+        let angle_inner = if ci.dist > 0.0 { atan2(ci.n.x, ci.n.y) } else { self.alpha0 };
+        out.balls[k] = BallOutput { azimuth: wrap_2pi(phi), q_inner: ci.q, q_outer: co.q, angle_inner, angle_outer };
     }
 
     /// Evaluates many independent cases (e.g. a stiffness-vs-speed or -preload

@@ -951,3 +951,111 @@ fn tangent_is_consistent_on_the_tapered_raceway_edge() {
     // 0.1 % A0 (a switched contact would jump by the whole load)
     assert!(max_step < 0.05 * peak, "{max_step} vs {peak}");
 }
+
+/// Largest difference between an evaluation and the straightforward reference
+/// formulation (`model::reference`, cold starts): forces relative to the largest force
+/// component, tangent entries relative to `sqrt(|K_ii K_jj|)`, ball loads relative to
+/// the largest ball load, contact angles in radians.
+fn reference_difference(
+    b: &Bearing,
+    delta: [f64; 5],
+    o: OperatingPoint,
+    defects: &[Defect],
+    out: &BearingOutput,
+) -> [f64; 4] {
+    let (force, stiffness, balls) =
+        crate::model::reference::evaluate(b, &delta, &o, defects).expect("reference Newton");
+    let fscale = force.iter().fold(0.0f64, |m, f| m.max(f.abs()));
+    let df = (0..5).map(|i| (out.force[i] - force[i]).abs() / fscale).fold(0.0, f64::max);
+    let mut dk = 0.0f64;
+    for i in 0..5 {
+        for j in 0..5 {
+            let scale = (stiffness[i][i] * stiffness[j][j]).abs().sqrt();
+            dk = dk.max((out.stiffness[i][j] - stiffness[i][j]).abs() / scale);
+        }
+    }
+    let qscale = balls.iter().fold(0.0f64, |m, x| m.max(x[0]).max(x[1]));
+    let (mut dq, mut da) = (0.0f64, 0.0f64);
+    for (x, r) in out.balls.iter().zip(&balls) {
+        dq = dq.max((x.q_inner - r[0]).abs() / qscale).max((x.q_outer - r[1]).abs() / qscale);
+        // an unloaded contact's angle is that of wherever the ball was left
+        if r[0] > 0.0 {
+            da = da.max((x.angle_inner - r[2]).abs());
+        }
+        if r[1] > 0.0 {
+            da = da.max((x.angle_outer - r[3]).abs());
+        }
+    }
+    [df, dk, dq, da]
+}
+
+#[test]
+fn optimised_evaluation_matches_the_reference_formulation() {
+    // Both solve the same equations; each per-ball solve stops when its Newton step is
+    // below 1e-13 D (7.5e-16 m), so the two ball centres may differ by that much
+    // (the error after the step is of its square). A load Q = K delta^1.5 then moves by
+    // at most 1.5 x 7.5e-16 m / delta_max of the largest load, 2.3e-10 for the >= 5 um
+    // of the most loaded ball here, and so do the ring forces and the tangent
+    // (G ~ delta^0.5 moves by half as much): 1e-9. A contact normal of length
+    // (f - 1/2) D = 0.15 mm turns by at most 7.5e-16 / 1.5e-4 = 5e-12 rad: 1e-11 rad.
+    let outer = Defect { race: Race::Outer, position: 0.05, length: 1e-3, depth: 0.5e-3 };
+    let inner = Defect { race: Race::Inner, position: -0.4, length: 1.5e-3, depth: 0.5e-3 };
+    let cases: [(RaceControl, f64, [f64; 5], &[Defect]); 6] = [
+        (RaceControl::Both, 0.0, [10e-6, 2e-6, -1e-6, 2e-5, -1e-5], &[]),
+        (RaceControl::Both, 12000.0, [10e-6, 1e-6, 0.5e-6, 1e-5, 2e-5], &[]),
+        (RaceControl::Outer, 20000.0, [12e-6, 3e-6, -2e-6, 2e-5, -1e-5], &[]),
+        (RaceControl::Both, 12000.0, [10e-6, 1e-6, 0.0, 0.0, 0.0], &[outer]),
+        (RaceControl::Both, 15000.0, [8e-6, -2e-6, 1e-6, 0.0, 1e-5], &[inner]),
+        (RaceControl::Both, 1000.0, [10e-6, 1e-6, 0.0, 0.0, 0.0], &[outer, inner]),
+    ];
+    for (control, speed, delta, defects) in cases {
+        let b = Bearing::new(&b7010c(), 1.0, control).unwrap();
+        // cold, then warm along a time-step-like path (cage and ring moving), the
+        // state carried from step to step
+        let mut st = b.new_state();
+        let mut out = BearingOutput::new(&b);
+        for step in 0..40 {
+            let s = step as f64;
+            let o = op(speed, 0.02 + 4e-3 * s);
+            let d = [delta[0], delta[1] * (1.0 + 0.01 * s), delta[2] - 1e-8 * s, delta[3], delta[4]];
+            b.evaluate(&d, &o, defects, &mut st, &mut out).unwrap();
+            let [df, dk, dq, da] = reference_difference(&b, d, o, defects, &out);
+            assert!(
+                df < 1e-9 && dk < 1e-9 && dq < 1e-9 && da < 1e-11,
+                "{control:?} {speed} rpm step {step}: force {df:e}, tangent {dk:e}, loads {dq:e}, angles {da:e}"
+            );
+        }
+    }
+    // a ball in each defect at some step: the defect cases did exercise the gaps
+    let b = Bearing::new(&b7010c(), 1.0, RaceControl::Both).unwrap();
+    let healthy = eval(&b, [10e-6, 1e-6, 0.0, 0.0, 0.0], op(12000.0, 0.06), &[]);
+    let damaged = eval(&b, [10e-6, 1e-6, 0.0, 0.0, 0.0], op(12000.0, 0.06), &[outer]);
+    assert!(damaged.balls[0].q_outer < 0.9 * healthy.balls[0].q_outer);
+}
+
+#[test]
+fn fast_atan2_agrees_with_std() {
+    // Cephes' approximation is accurate to 2.3e-16 relative on the reduced argument;
+    // the reductions (pi/4 + ..., pi/2 - ..., pi - ...) add a rounding each: 4 units of
+    // 2.2e-16 relative (or of pi/4 in absolute terms near the reduction points).
+    let mut worst = 0.0f64;
+    let n = 4000;
+    for i in 0..n {
+        let th = -PI + 2.0 * PI * (i as f64 + 0.37) / n as f64;
+        for r in [1e-3, 1.0, 7.0e4] {
+            let (y, x) = (r * th.sin(), r * th.cos());
+            let (fast, exact) = (crate::model::atan2(y, x), y.atan2(x));
+            worst = worst.max((fast - exact).abs() / exact.abs().max(0.25 * PI));
+        }
+    }
+    // small angles keep their relative accuracy
+    for e in [1e-300, 1e-20, 1e-9, 1e-3] {
+        let (fast, exact) = (crate::model::atan2(e, 1.0), e.atan2(1.0));
+        worst = worst.max((fast - exact).abs() / exact);
+    }
+    assert!(worst <= 4.0 * f64::EPSILON, "{worst:e}");
+    for (y, x) in [(0.0, 1.0), (-0.0, -1.0), (1.0, 0.0), (f64::INFINITY, 1.0), (f64::NAN, 1.0), (0.0, 0.0)] {
+        let (fast, exact) = (crate::model::atan2(y, x), f64::atan2(y, x));
+        assert!(fast == exact || (fast.is_nan() && exact.is_nan()), "{y} {x}: {fast} {exact}");
+    }
+}
