@@ -1,8 +1,9 @@
 //! Criterion benchmarks of the Jones bearing: one warm-started evaluation (per-ball
 //! equilibrium, ring forces and 5x5 tangent) of the paper's B7010C (21 balls) and
 //! B7007C (17 balls), a cold evaluation, one with a ball in a defect, and a
-//! stiffness-vs-speed sweep run sequentially and with `evaluate_batch` (rayon over
-//! operating points). The `state/` benchmarks are the time-stepping case: the bearing
+//! stiffness-vs-speed sweep run sequentially (cold, and in `evaluate_batch`'s warm
+//! blocks) and with `evaluate_batch` (rayon over blocks of operating points, the
+//! `parallel` feature). The `state/` benchmarks are the time-stepping case: the bearing
 //! state (per-ball loads, ring forces, 5x5 tangent) of the B7010C (21 balls) at the
 //! paper-range speed of 12 000 rpm (centrifugal force and gyroscopic moment on),
 //! warm-started from the previous step of a 10 us time step: the cage advances by
@@ -175,6 +176,21 @@ fn sweep(c: &mut Criterion) {
         .iter()
         .map(|&w| ([10e-6, 0.0, 0.0, 0.0, 0.0], OperatingPoint { shaft_speed: w, cage_angle: 0.0, shaft_angle: 0.0 }))
         .collect();
+    // what evaluate_batch computes, on this thread: blocks of BATCH_BLOCK warm cases
+    c.bench_function("B7010C K_yy at 64 speeds, sequential blocks (evaluate_batch's arithmetic)", |bch| {
+        bch.iter(|| {
+            let mut sum = 0.0;
+            for block in cases.chunks(bearing_jones::BATCH_BLOCK) {
+                let mut st = b.new_state();
+                for (d, o) in block {
+                    let mut out = BearingOutput::new(&b);
+                    b.evaluate(d, o, &[], &mut st, &mut out).unwrap();
+                    sum += out.stiffness[1][1];
+                }
+            }
+            black_box(sum)
+        })
+    });
     c.bench_function("B7010C K_yy at 64 speeds, evaluate_batch (rayon over speeds)", |bch| {
         bch.iter(|| black_box(b.evaluate_batch(&cases, &[]).unwrap().iter().map(|o| o.stiffness[1][1]).sum::<f64>()))
     });

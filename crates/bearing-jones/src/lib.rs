@@ -4,7 +4,8 @@
 //!
 //! **Architecture invariant:** this crate does no I/O; it depends only on
 //! `bearing-kinematics` (the single definition of cage speed, ball spin and fault
-//! frequencies) and on `nalgebra` for the 2x2 per-ball algebra.
+//! frequencies) and on `nalgebra` for the 2x2 per-ball algebra (and, with the
+//! `parallel` feature, on rayon).
 //!
 //! # The model
 //!
@@ -128,6 +129,12 @@
 //! thrust of the inner ring along `sign * x`. A rigid preload is an axial offset of
 //! each bearing's displacement (`delta[0] = ux + sign * e`); a constant-force preload
 //! is [`solve_axial_displacement`].
+//!
+//! # Features
+//!
+//! - `serde`: `Serialize`/`Deserialize` for the plain-data types.
+//! - `parallel`: [`Bearing::evaluate_batch`] runs its blocks of cases on rayon's
+//!   thread pool (the results are the same as without it, bit for bit).
 #![warn(missing_docs)]
 
 mod error;
@@ -138,8 +145,8 @@ mod types;
 
 pub use error::BearingError;
 pub use model::{
-    BallOutput, Bearing, BearingOutput, BearingState, ContactPressure, DEFAULT_TRACTION_LIMIT, DESTRUCTIVE_PRESSURE,
-    LIMITING_SPEED_FACTOR, MAX_SPEED_MULTIPLE, STATIC_PRESSURE_LIMIT,
+    BATCH_BLOCK, BallOutput, Bearing, BearingOutput, BearingState, ContactPressure, DEFAULT_TRACTION_LIMIT,
+    DESTRUCTIVE_PRESSURE, LIMITING_SPEED_FACTOR, MAX_SPEED_MULTIPLE, STATIC_PRESSURE_LIMIT,
 };
 pub use preload::{PureAxial, pure_axial, pure_axial_displacement, solve_axial_displacement};
 pub use types::{BearingType, DEFAULT_DEFECT_DEPTH, Defect, Elastic, OperatingPoint, Race, RaceControl};

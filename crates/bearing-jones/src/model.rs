@@ -12,6 +12,12 @@ type M2 = Matrix2<f64>;
 #[cfg(test)]
 pub(crate) mod reference;
 
+/// Number of consecutive cases [`Bearing::evaluate_batch`] evaluates in one block,
+/// warm-starting each from the previous one: 8, enough for the warm start to pay (a
+/// cold evaluation costs about twice a warm one) and small enough that a sweep of a
+/// few dozen cases still spreads over the cores.
+pub const BATCH_BLOCK: usize = 8;
+
 /// Default Coulomb coefficient limiting the raceway traction that balances the
 /// gyroscopic moment (see [`Bearing::with_traction_limit`]).
 pub const DEFAULT_TRACTION_LIMIT: f64 = 0.1;
@@ -1560,24 +1566,40 @@ impl Bearing {
     }
 
     /// Evaluates many independent cases (e.g. a stiffness-vs-speed or -preload
-    /// sweep) in parallel with rayon; each worker thread warm-starts from its previous
-    /// case. Parallelism pays over operating points, not over the balls of one
-    /// evaluation (a few microseconds).
+    /// sweep), in order. The cases are taken in blocks of [`BATCH_BLOCK`]
+    /// consecutive ones; each block is evaluated from a fresh state, every case
+    /// warm-started from the previous one of its block (neighbouring cases of a sweep
+    /// are close). With the `parallel` feature the blocks run on rayon's thread pool;
+    /// the blocking does not depend on it or on the number of threads, so the results
+    /// are the same, bit for bit, with and without it. Parallelism pays over
+    /// operating points, not over the balls of one evaluation (a few microseconds).
+    /// The first error (in case order) is returned.
     pub fn evaluate_batch(
         &self,
         cases: &[([f64; 5], OperatingPoint)],
         defects: &[Defect],
     ) -> Result<Vec<BearingOutput>, BearingError> {
-        use rayon::prelude::*;
-        cases
-            .par_iter()
-            .map_init(
-                || self.new_state(),
-                |state, (delta, op)| {
+        let block = |chunk: &[([f64; 5], OperatingPoint)]| -> Result<Vec<BearingOutput>, BearingError> {
+            let mut state = self.new_state();
+            chunk
+                .iter()
+                .map(|(delta, op)| {
                     let mut out = BearingOutput::new(self);
-                    self.evaluate(delta, op, defects, state, &mut out).map(|_| out)
-                },
-            )
-            .collect()
+                    self.evaluate(delta, op, defects, &mut state, &mut out).map(|_| out)
+                })
+                .collect()
+        };
+        #[cfg(feature = "parallel")]
+        let blocks: Vec<_> = {
+            use rayon::prelude::*;
+            cases.par_chunks(BATCH_BLOCK).map(block).collect()
+        };
+        #[cfg(not(feature = "parallel"))]
+        let blocks: Vec<_> = cases.chunks(BATCH_BLOCK).map(block).collect();
+        let mut all = Vec::with_capacity(cases.len());
+        for b in blocks {
+            all.extend(b?);
+        }
+        Ok(all)
     }
 }

@@ -588,6 +588,33 @@ fn batch_evaluation_equals_sequential() {
     }
 }
 
+#[test]
+fn batch_evaluation_is_blockwise_sequential_bit_for_bit() {
+    // The batch is defined as blocks of BATCH_BLOCK cases, each from a fresh state and
+    // warm-started within the block: the same arithmetic with or without the
+    // `parallel` feature, so the results must be equal to the last bit.
+    let b = Bearing::new(&b7010c(), 1.0, RaceControl::Both).unwrap();
+    let cases: Vec<_> = (0..3 * BATCH_BLOCK + 3)
+        .map(|i| ([10e-6, 1e-6 + 1e-8 * i as f64, 0.0, 0.0, 0.0], op(12000.0 + 100.0 * i as f64, 0.01 * i as f64)))
+        .collect();
+    let batch = b.evaluate_batch(&cases, &[]).unwrap();
+    assert_eq!(batch.len(), cases.len());
+    for (n, chunk) in cases.chunks(BATCH_BLOCK).enumerate() {
+        let mut st = b.new_state();
+        for (i, (d, o)) in chunk.iter().enumerate() {
+            let mut out = BearingOutput::new(&b);
+            b.evaluate(d, o, &[], &mut st, &mut out).unwrap();
+            assert_eq!(out, batch[n * BATCH_BLOCK + i], "case {}", n * BATCH_BLOCK + i);
+        }
+    }
+    // the first error in case order is the one returned
+    let mut bad = cases.clone();
+    bad[5].0[0] = 1.0;
+    bad[BATCH_BLOCK + 1].0[1] = 1.0;
+    let e = b.evaluate_batch(&bad, &[]).unwrap_err().to_string();
+    assert!(e.contains("ux") && !e.contains("uy"), "{e}");
+}
+
 /// Bearing types like those of the catalogue and beyond it: the paper's two (hybrid
 /// and steel), a deep-groove bearing (alpha_0 = 0), 25 and 40 degree angular-contact
 /// bearings, loose conformities, a small and a large spindle bearing.
