@@ -21,7 +21,8 @@
 use std::f64::consts::PI;
 use std::hint::black_box;
 
-use bearing_jones::{Bearing, BearingOutput, BearingType, Defect, Elastic, OperatingPoint, Race, RaceControl};
+use bearing_jones::testing::{b7007c, b7010c};
+use bearing_jones::{Bearing, BearingOutput, Defect, OperatingPoint, Race, RaceControl};
 use criterion::measurement::{Measurement, ValueFormatter};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 
@@ -83,31 +84,6 @@ impl ValueFormatter for CpuFormatter {
     }
     fn scale_for_machines(&self, _values: &mut [f64]) -> &'static str {
         "ns"
-    }
-}
-
-fn b7010c() -> BearingType {
-    BearingType {
-        name: "B7010C".into(),
-        n_balls: 21,
-        ball_diameter: 7.5e-3,
-        pitch_diameter: 65e-3,
-        contact_angle: 15f64.to_radians(),
-        f_inner: 0.52,
-        f_outer: 0.52,
-        ball: Elastic { youngs_modulus: 320e9, poisson_ratio: 0.26, density: 3200.0 },
-        race: Elastic { youngs_modulus: 210e9, poisson_ratio: 0.3, density: 7800.0 },
-    }
-}
-
-fn b7007c() -> BearingType {
-    BearingType {
-        name: "B7007C".into(),
-        n_balls: 17,
-        ball_diameter: 6.5e-3,
-        pitch_diameter: 49e-3,
-        ball: Elastic { youngs_modulus: 210e9, poisson_ratio: 0.3, density: 7800.0 },
-        ..b7010c()
     }
 }
 

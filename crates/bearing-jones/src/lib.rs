@@ -141,6 +141,7 @@ mod error;
 pub mod hertz;
 mod model;
 mod preload;
+pub mod testing;
 mod types;
 
 pub use error::BearingError;

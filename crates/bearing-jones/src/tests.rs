@@ -1,35 +1,8 @@
 //! Model tests: closed forms, finite differences, virtual work, symmetry, defects.
 
+use crate::testing::{b7007c, b7010c};
 use crate::*;
 use std::f64::consts::PI;
-
-pub(crate) fn b7010c() -> BearingType {
-    BearingType {
-        name: "B7010C".into(),
-        n_balls: 21,
-        ball_diameter: 7.5e-3,
-        pitch_diameter: 65e-3,
-        contact_angle: 15f64.to_radians(),
-        f_inner: 0.52,
-        f_outer: 0.52,
-        ball: Elastic { youngs_modulus: 320e9, poisson_ratio: 0.26, density: 3200.0 },
-        race: Elastic { youngs_modulus: 210e9, poisson_ratio: 0.3, density: 7800.0 },
-    }
-}
-
-pub(crate) fn b7007c() -> BearingType {
-    BearingType {
-        name: "B7007C".into(),
-        n_balls: 17,
-        ball_diameter: 6.5e-3,
-        pitch_diameter: 49e-3,
-        contact_angle: 15f64.to_radians(),
-        f_inner: 0.52,
-        f_outer: 0.52,
-        ball: Elastic { youngs_modulus: 210e9, poisson_ratio: 0.3, density: 7800.0 },
-        race: Elastic { youngs_modulus: 210e9, poisson_ratio: 0.3, density: 7800.0 },
-    }
-}
 
 fn rpm(n: f64) -> f64 {
     n * PI / 30.0

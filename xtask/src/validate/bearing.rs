@@ -8,14 +8,23 @@ use std::f64::consts::PI;
 use bearing_jones::hertz::{self, HertzContact};
 use bearing_jones::{
     Bearing, BearingOutput, BearingType, Defect, OperatingPoint, Race, RaceControl, pure_axial,
-    solve_axial_displacement,
+    solve_axial_displacement, testing,
 };
 use spindle_dynamics::catalogue::Catalogue;
 
 use super::{Ctx, Row};
 
-fn table1(name: &str) -> anyhow::Result<BearingType> {
-    Catalogue::builtin().get(name)?.jones_type()
+/// The paper's Table 1 bearing `fixture()` (`bearing_jones::testing`), checked to be
+/// the catalogue's entry of the same name (the data the spindle model uses).
+fn table1(fixture: fn() -> BearingType) -> anyhow::Result<BearingType> {
+    let t = fixture();
+    let shipped = Catalogue::builtin().get(&t.name)?.jones_type()?;
+    anyhow::ensure!(
+        shipped == t,
+        "catalogue entry {} differs from bearing_jones::testing: {shipped:?} vs {t:?}",
+        t.name
+    );
+    Ok(t)
 }
 
 fn rpm(n: f64) -> f64 {
@@ -66,8 +75,8 @@ fn max_fd_error(b: &Bearing, d: [f64; 5], o: OperatingPoint, defects: &[Defect])
 
 pub fn rows(_ctx: &Ctx) -> anyhow::Result<Vec<Row>> {
     let mut rows = Vec::new();
-    let t10 = table1("B7010C")?;
-    let t07 = table1("B7007C")?;
+    let t10 = table1(testing::b7010c)?;
+    let t07 = table1(testing::b7007c)?;
     let b10 = Bearing::new(&t10, 1.0, RaceControl::Both)?;
     let b07 = Bearing::new(&t07, 1.0, RaceControl::Both)?;
 
