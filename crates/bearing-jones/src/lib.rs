@@ -130,6 +130,25 @@
 //! each bearing's displacement (`delta[0] = ux + sign * e`); a constant-force preload
 //! is [`solve_axial_displacement`].
 //!
+//! # Example
+//!
+//! The paper's B7010C ([`testing::b7010c`]) pushed 10 um axially and 2 um radially
+//! at 12 000 rpm: ring forces (N, N m) and the radial stiffness (N/m).
+//!
+//! ```
+//! use bearing_jones::{Bearing, BearingOutput, OperatingPoint, RaceControl};
+//!
+//! let bearing = Bearing::new(&bearing_jones::testing::b7010c(), 1.0, RaceControl::Both)?;
+//! let mut state = bearing.new_state(); // warm-start storage, reused from call to call
+//! let mut out = BearingOutput::new(&bearing);
+//! let op = OperatingPoint { shaft_speed: 12_000.0 * std::f64::consts::PI / 30.0, ..Default::default() };
+//! let delta = [10e-6, 2e-6, 0.0, 0.0, 0.0]; // (ux, uy, uz) in m, (rot_y, rot_z) in rad
+//! bearing.evaluate(&delta, &op, &[], &mut state, &mut out)?;
+//! println!("force {:?}, K_yy = {:.3e} N/m", out.force, out.stiffness[1][1]);
+//! assert!(out.force[0] > 0.0 && out.force[1] > 0.0 && out.stiffness[1][1] > 0.0);
+//! # Ok::<(), bearing_jones::BearingError>(())
+//! ```
+//!
 //! # Features
 //!
 //! - `serde`: `Serialize`/`Deserialize` for the plain-data types.
