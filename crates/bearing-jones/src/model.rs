@@ -13,9 +13,10 @@ type M2 = Matrix2<f64>;
 pub(crate) mod reference;
 
 /// Number of consecutive cases [`Bearing::evaluate_batch`] evaluates in one block,
-/// warm-starting each from the previous one: 8, enough for the warm start to pay (a
-/// cold evaluation costs about twice a warm one) and small enough that a sweep of a
-/// few dozen cases still spreads over the cores.
+/// warm-starting each from the previous one: 8, small enough that a sweep of a few
+/// dozen cases still spreads over the cores. The warm start pays between close
+/// displacements (a cold evaluation costs about twice a warm one); between the
+/// 300 rpm steps of the benchmark's speed sweep it saves nothing measurable.
 pub const BATCH_BLOCK: usize = 8;
 
 /// Default Coulomb coefficient limiting the raceway traction that balances the
