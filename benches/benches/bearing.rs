@@ -1,41 +1,93 @@
 //! Criterion benchmarks of the Jones bearing: one warm-started evaluation (per-ball
 //! equilibrium, ring forces and 5x5 tangent) of the paper's B7010C (21 balls) and
 //! B7007C (17 balls), a cold evaluation, one with a ball in a defect, and a
-//! stiffness-vs-speed sweep run sequentially and with `evaluate_batch` (rayon over
-//! operating points).
+//! stiffness-vs-speed sweep run sequentially (cold, and in `evaluate_batch`'s warm
+//! blocks) and with `evaluate_batch` (rayon over blocks of operating points, the
+//! `parallel` feature). The `state/` benchmarks are the time-stepping case: the bearing
+//! state (per-ball loads, ring forces, 5x5 tangent) of the B7010C (21 balls) at the
+//! paper-range speed of 12 000 rpm (centrifugal force and gyroscopic moment on),
+//! warm-started from the previous step of a 10 us time step: the cage advances by
+//! `w_c dt` and the ring whirls on a 1 um orbit at the shaft speed, with and without a
+//! 1 mm outer-race defect.
+//!
+//! The single-evaluation benchmarks (`state`, `evaluate`) measure the benchmark
+//! thread's CPU time (`CLOCK_THREAD_CPUTIME_ID`), not wall time: on a development
+//! machine shared with other builds, the wall time of a few microseconds mostly
+//! measures the scheduler. The sweep, which compares one thread with several, is
+//! measured in wall time.
 #![allow(missing_docs)]
+// clock_gettime is a libc call; the one unsafe block only reads a clock.
+#![allow(unsafe_code)]
 use std::f64::consts::PI;
 use std::hint::black_box;
 
-use bearing_jones::{Bearing, BearingOutput, BearingType, Defect, Elastic, OperatingPoint, Race, RaceControl};
-use criterion::{Criterion, criterion_group, criterion_main};
+use bearing_jones::testing::{b7007c, b7010c};
+use bearing_jones::{Bearing, BearingOutput, Defect, OperatingPoint, Race, RaceControl};
+use criterion::measurement::{Measurement, ValueFormatter};
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 
-fn b7010c() -> BearingType {
-    BearingType {
-        name: "B7010C".into(),
-        n_balls: 21,
-        ball_diameter: 7.5e-3,
-        pitch_diameter: 65e-3,
-        contact_angle: 15f64.to_radians(),
-        f_inner: 0.52,
-        f_outer: 0.52,
-        ball: Elastic { youngs_modulus: 320e9, poisson_ratio: 0.26, density: 3200.0 },
-        race: Elastic { youngs_modulus: 210e9, poisson_ratio: 0.3, density: 7800.0 },
+/// CPU time of the calling thread (ns).
+struct CpuTime;
+
+fn thread_cpu_ns() -> u64 {
+    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: `ts` is a valid, writable timespec; the clock id is a constant.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    assert_eq!(rc, 0, "clock_gettime(CLOCK_THREAD_CPUTIME_ID)");
+    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
+}
+
+impl Measurement for CpuTime {
+    type Intermediate = u64;
+    type Value = u64;
+    fn start(&self) -> u64 {
+        thread_cpu_ns()
+    }
+    fn end(&self, i: u64) -> u64 {
+        thread_cpu_ns() - i
+    }
+    fn add(&self, a: &u64, b: &u64) -> u64 {
+        a + b
+    }
+    fn zero(&self) -> u64 {
+        0
+    }
+    fn to_f64(&self, v: &u64) -> f64 {
+        *v as f64
+    }
+    fn formatter(&self) -> &dyn ValueFormatter {
+        &CpuFormatter
     }
 }
 
-fn b7007c() -> BearingType {
-    BearingType {
-        name: "B7007C".into(),
-        n_balls: 17,
-        ball_diameter: 6.5e-3,
-        pitch_diameter: 49e-3,
-        ball: Elastic { youngs_modulus: 210e9, poisson_ratio: 0.3, density: 7800.0 },
-        ..b7010c()
+struct CpuFormatter;
+
+impl ValueFormatter for CpuFormatter {
+    fn scale_values(&self, ns: f64, values: &mut [f64]) -> &'static str {
+        let (factor, unit) = if ns < 1e3 {
+            (1.0, "ns (cpu)")
+        } else if ns < 1e6 {
+            (1e-3, "us (cpu)")
+        } else {
+            (1e-6, "ms (cpu)")
+        };
+        values.iter_mut().for_each(|v| *v *= factor);
+        unit
+    }
+    fn scale_throughputs(&self, _typical: f64, throughput: &Throughput, values: &mut [f64]) -> &'static str {
+        let n = match *throughput {
+            Throughput::Elements(n) | Throughput::ElementsAndBytes { elements: n, .. } => n,
+            Throughput::Bytes(n) | Throughput::BytesDecimal(n) | Throughput::Bits(n) => n,
+        } as f64;
+        values.iter_mut().for_each(|v| *v = n * 1e9 / *v);
+        "/s (cpu)"
+    }
+    fn scale_for_machines(&self, _values: &mut [f64]) -> &'static str {
+        "ns"
     }
 }
 
-fn evaluate(c: &mut Criterion) {
+fn evaluate(c: &mut Criterion<CpuTime>) {
     for t in [b7010c(), b7007c()] {
         let b = Bearing::new(&t, 1.0, RaceControl::Both).unwrap();
         let mut st = b.new_state();
@@ -100,10 +152,64 @@ fn sweep(c: &mut Criterion) {
         .iter()
         .map(|&w| ([10e-6, 0.0, 0.0, 0.0, 0.0], OperatingPoint { shaft_speed: w, cage_angle: 0.0, shaft_angle: 0.0 }))
         .collect();
+    // what evaluate_batch computes, on this thread: blocks of BATCH_BLOCK warm cases
+    c.bench_function("B7010C K_yy at 64 speeds, sequential blocks (evaluate_batch's arithmetic)", |bch| {
+        bch.iter(|| {
+            let mut sum = 0.0;
+            for block in cases.chunks(bearing_jones::BATCH_BLOCK) {
+                let mut st = b.new_state();
+                for (d, o) in block {
+                    let mut out = BearingOutput::new(&b);
+                    b.evaluate(d, o, &[], &mut st, &mut out).unwrap();
+                    sum += out.stiffness[1][1];
+                }
+            }
+            black_box(sum)
+        })
+    });
     c.bench_function("B7010C K_yy at 64 speeds, evaluate_batch (rayon over speeds)", |bch| {
         bch.iter(|| black_box(b.evaluate_batch(&cases, &[]).unwrap().iter().map(|o| o.stiffness[1][1]).sum::<f64>()))
     });
 }
 
-criterion_group!(benches, evaluate, sweep);
-criterion_main!(benches);
+/// One time step of a run: cage angle and ring displacement at step `k`.
+fn step_state(b: &Bearing, n_rpm: f64, k: u64) -> ([f64; 5], OperatingPoint) {
+    let dt = 10e-6;
+    let w = n_rpm * PI / 30.0;
+    let wc = b.kinematics().cage_speed(w, 0.0);
+    let t = k as f64 * dt;
+    let cage = (0.1 + wc * t).rem_euclid(2.0 * PI);
+    let shaft = (w * t).rem_euclid(2.0 * PI);
+    let d = [10e-6, 1e-6 * shaft.cos(), 1e-6 * shaft.sin(), 2e-6 * shaft.sin(), -2e-6 * shaft.cos()];
+    (d, OperatingPoint { shaft_speed: w, cage_angle: cage, shaft_angle: shaft })
+}
+
+fn state(c: &mut Criterion<CpuTime>) {
+    let b = Bearing::new(&b7010c(), 1.0, RaceControl::Both).unwrap();
+    let outer = [Defect { race: Race::Outer, position: 0.3, length: 1e-3, depth: 0.5e-3 }];
+    let inner = [Defect { race: Race::Inner, position: 0.3, length: 1e-3, depth: 0.5e-3 }];
+    for (label, defects) in [("healthy", &[][..]), ("1 mm outer defect", &outer[..]), ("1 mm inner defect", &inner[..])]
+    {
+        let mut st = b.new_state();
+        let mut out = BearingOutput::new(&b);
+        let (d, op) = step_state(&b, 12000.0, 0);
+        b.evaluate(&d, &op, defects, &mut st, &mut out).unwrap();
+        let mut k = 0u64;
+        c.bench_function(&format!("state/B7010C 12000 rpm warm, {label}"), |bch| {
+            bch.iter(|| {
+                k += 1;
+                let (d, op) = step_state(&b, 12000.0, k);
+                b.evaluate(black_box(&d), black_box(&op), defects, &mut st, &mut out).unwrap();
+                black_box(out.stiffness[1][1])
+            })
+        });
+    }
+}
+
+criterion_group! {
+    name = single;
+    config = Criterion::default().with_measurement(CpuTime);
+    targets = state, evaluate
+}
+criterion_group!(parallel, sweep);
+criterion_main!(single, parallel);

@@ -4,7 +4,8 @@
 //!
 //! **Architecture invariant:** this crate does no I/O; it depends only on
 //! `bearing-kinematics` (the single definition of cage speed, ball spin and fault
-//! frequencies) and on `nalgebra` for the 2x2 per-ball algebra.
+//! frequencies) and on `nalgebra` for the 2x2 per-ball algebra (and, with the
+//! `parallel` feature, on rayon).
 //!
 //! # The model
 //!
@@ -128,18 +129,44 @@
 //! thrust of the inner ring along `sign * x`. A rigid preload is an axial offset of
 //! each bearing's displacement (`delta[0] = ux + sign * e`); a constant-force preload
 //! is [`solve_axial_displacement`].
+//!
+//! # Example
+//!
+//! The paper's B7010C ([`testing::b7010c`]) pushed 10 um axially and 2 um radially
+//! at 12 000 rpm: ring forces (N, N m) and the radial stiffness (N/m).
+//!
+//! ```
+//! use bearing_jones::{Bearing, BearingOutput, OperatingPoint, RaceControl};
+//!
+//! let bearing = Bearing::new(&bearing_jones::testing::b7010c(), 1.0, RaceControl::Both)?;
+//! let mut state = bearing.new_state(); // warm-start storage, reused from call to call
+//! let mut out = BearingOutput::new(&bearing);
+//! let op = OperatingPoint { shaft_speed: 12_000.0 * std::f64::consts::PI / 30.0, ..Default::default() };
+//! let delta = [10e-6, 2e-6, 0.0, 0.0, 0.0]; // (ux, uy, uz) in m, (rot_y, rot_z) in rad
+//! bearing.evaluate(&delta, &op, &[], &mut state, &mut out)?;
+//! println!("force {:?}, K_yy = {:.3e} N/m", out.force, out.stiffness[1][1]);
+//! assert!(out.force[0] > 0.0 && out.force[1] > 0.0 && out.stiffness[1][1] > 0.0);
+//! # Ok::<(), bearing_jones::BearingError>(())
+//! ```
+//!
+//! # Features
+//!
+//! - `serde`: `Serialize`/`Deserialize` for the plain-data types.
+//! - `parallel`: [`Bearing::evaluate_batch`] runs its blocks of cases on rayon's
+//!   thread pool (the results are the same as without it, bit for bit).
 #![warn(missing_docs)]
 
 mod error;
 pub mod hertz;
 mod model;
 mod preload;
+pub mod testing;
 mod types;
 
 pub use error::BearingError;
 pub use model::{
-    BallOutput, Bearing, BearingOutput, BearingState, ContactPressure, DEFAULT_TRACTION_LIMIT, DESTRUCTIVE_PRESSURE,
-    LIMITING_SPEED_FACTOR, MAX_SPEED_MULTIPLE, STATIC_PRESSURE_LIMIT,
+    BATCH_BLOCK, BallOutput, Bearing, BearingOutput, BearingState, ContactPressure, DEFAULT_TRACTION_LIMIT,
+    DESTRUCTIVE_PRESSURE, LIMITING_SPEED_FACTOR, MAX_SPEED_MULTIPLE, STATIC_PRESSURE_LIMIT,
 };
 pub use preload::{PureAxial, pure_axial, pure_axial_displacement, solve_axial_displacement};
 pub use types::{BearingType, DEFAULT_DEFECT_DEPTH, Defect, Elastic, OperatingPoint, Race, RaceControl};
