@@ -73,6 +73,17 @@ fn max_fd_error(b: &Bearing, d: [f64; 5], o: OperatingPoint, defects: &[Defect])
     Ok(worst)
 }
 
+/// A general bearing state (axial, radial and tilt displacements, m and rad) of the
+/// tangent and symmetry rows.
+const TANGENT_STATE: [f64; 5] = [12e-6, 3e-6, -2e-6, 2e-5, -1e-5];
+
+/// The paper's two bearings, built once for the rows.
+struct Fixtures {
+    t10: BearingType,
+    b10: Bearing,
+    b07: Bearing,
+}
+
 pub fn rows(_ctx: &Ctx) -> anyhow::Result<Vec<Row>> {
     let mut rows = Vec::new();
     let t10 = table1(testing::b7010c)?;
@@ -80,7 +91,22 @@ pub fn rows(_ctx: &Ctx) -> anyhow::Result<Vec<Row>> {
     let b10 = Bearing::new(&t10, 1.0, RaceControl::Both)?;
     let b07 = Bearing::new(&t07, 1.0, RaceControl::Both)?;
 
-    // --- Hertz ---------------------------------------------------------------------
+    let f = Fixtures { t10, b10, b07 };
+    hertz(&f, &mut rows)?;
+    zero_speed_closed_form(&f, &mut rows)?;
+    analytic_tangent_vs_finite_differences(&f, &mut rows)?;
+    arrangement_symmetry(&f, &mut rows)?;
+    stiffness_vs_speed_at_the_paper_s_preloads(&f, &mut rows)?;
+    gyroscopic_moment_effect_info(&f, &mut rows)?;
+    fault_frequencies(&f, &mut rows)?;
+    defect(&f, &mut rows)?;
+    the_paper_s_stiffness_level_info(&f, &mut rows)?;
+    Ok(rows)
+}
+
+/// Rows: Hertz.
+fn hertz(f: &Fixtures, rows: &mut Vec<Row>) -> anyhow::Result<()> {
+    let Fixtures { b10, .. } = f;
     let (ki, ko) = b10.hertz_constants();
     for (label, c) in [("inner", b10.hertz().0), ("outer", b10.hertz().1)] {
         let (k, e, f) = hertz::hamrock_brewe(c.r_y / c.r_x);
@@ -104,8 +130,12 @@ pub fn rows(_ctx: &Ctx) -> anyhow::Result<Vec<Row>> {
     let sph = HertzContact::new(2.5e-3, 2.5e-3, ep);
     let closed = (9.0 * 100.0f64.powi(2) / (16.0 * 2.5e-3 * (0.5 * ep).powi(2))).cbrt();
     rows.push(Row::rel("Hertz sphere-sphere approach at 100 N (m) vs closed form", sph.approach(100.0), closed, 1e-12));
+    Ok(())
+}
 
-    // --- zero-speed closed form ----------------------------------------------------------
+/// Rows: zero-speed closed form.
+fn zero_speed_closed_form(f: &Fixtures, rows: &mut Vec<Row>) -> anyhow::Result<()> {
+    let Fixtures { b10, .. } = f;
     for xi in [5e-6, 10e-6] {
         let out = eval(&b10, [xi, 0.0, 0.0, 0.0, 0.0], op(0.0, 0.0), &[])?;
         let p = pure_axial(&b10, xi);
@@ -128,9 +158,13 @@ pub fn rows(_ctx: &Ctx) -> anyhow::Result<Vec<Row>> {
             1e-9,
         ));
     }
+    Ok(())
+}
 
-    // --- analytic tangent vs finite differences -----------------------------------------
-    let d = [12e-6, 3e-6, -2e-6, 2e-5, -1e-5];
+/// Rows: analytic tangent vs finite differences.
+fn analytic_tangent_vs_finite_differences(f: &Fixtures, rows: &mut Vec<Row>) -> anyhow::Result<()> {
+    let Fixtures { t10, b10, b07, .. } = f;
+    let d = TANGENT_STATE;
     for (label, b, n) in
         [("B7010C 0 rpm", &b10, 0.0), ("B7010C 15000 rpm", &b10, 15000.0), ("B7007C 20000 rpm", &b07, 20000.0)]
     {
@@ -150,8 +184,13 @@ pub fn rows(_ctx: &Ctx) -> anyhow::Result<Vec<Row>> {
         "< 1e-5",
         w < 1e-5,
     ));
+    Ok(())
+}
 
-    // --- arrangement symmetry ----------------------------------------------------------------
+/// Rows: arrangement symmetry.
+fn arrangement_symmetry(f: &Fixtures, rows: &mut Vec<Row>) -> anyhow::Result<()> {
+    let d = TANGENT_STATE;
+    let Fixtures { t10, b10, .. } = f;
     let bm = Bearing::new(&t10, -1.0, RaceControl::Both)?;
     let dm = [-d[0], d[1], d[2], -d[3], -d[4]];
     let a = eval(&b10, d, op(18000.0, 0.3), &[])?;
@@ -187,8 +226,12 @@ pub fn rows(_ctx: &Ctx) -> anyhow::Result<Vec<Row>> {
         "O > X, equal K_yy",
         ko_t > kx_t && ((ko_y - kx_y) / ko_y).abs() < 1e-9,
     ));
+    Ok(())
+}
 
-    // --- stiffness vs speed at the paper's preloads ---------------------------------------
+/// Rows: stiffness vs speed at the paper's preloads.
+fn stiffness_vs_speed_at_the_paper_s_preloads(f: &Fixtures, rows: &mut Vec<Row>) -> anyhow::Result<()> {
+    let Fixtures { b10, b07, .. } = f;
     let speeds: Vec<f64> = (0..=8).map(|i| 2500.0 * i as f64).collect();
     let k10: Vec<f64> =
         speeds.iter().map(|&n| mean_kyy(&b10, [10e-6, 0.0, 0.0, 0.0, 0.0], n)).collect::<anyhow::Result<_>>()?;
@@ -215,8 +258,12 @@ pub fn rows(_ctx: &Ctx) -> anyhow::Result<Vec<Row>> {
         "strictly falling with speed",
         falls(&k07),
     ));
+    Ok(())
+}
 
-    // --- gyroscopic moment effect (information) -------------------------------------------
+/// Rows: gyroscopic moment effect (information).
+fn gyroscopic_moment_effect_info(f: &Fixtures, rows: &mut Vec<Row>) -> anyhow::Result<()> {
+    let Fixtures { b10, .. } = f;
     let bg = b10.clone().with_gyroscopic_moment(false);
     let with = eval(&b10, [10e-6, 0.0, 0.0, 0.0, 0.0], op(20000.0, 0.0), &[])?;
     let without = eval(&bg, [10e-6, 0.0, 0.0, 0.0, 0.0], op(20000.0, 0.0), &[])?;
@@ -234,8 +281,12 @@ pub fn rows(_ctx: &Ctx) -> anyhow::Result<Vec<Row>> {
         "information (sign convention: see bearing-jones docs)",
         with.force[0].is_finite() && without.force[0].is_finite(),
     ));
+    Ok(())
+}
 
-    // --- fault frequencies ---------------------------------------------------------------
+/// Rows: fault frequencies.
+fn fault_frequencies(f: &Fixtures, rows: &mut Vec<Row>) -> anyhow::Result<()> {
+    let Fixtures { b10, .. } = f;
     let f = b10.kinematics().frequencies(1000.0 / 60.0);
     rows.push(Row::rel("B7010C 1000 rpm BPFO (Hz), nominal 15 deg, Table 1", f.bpfo, 155.5, 0.1 / 155.5));
     rows.push(Row::rel("B7010C 1000 rpm BPFI (Hz), nominal 15 deg, Table 1", f.bpfi, 194.5, 0.1 / 194.5));
@@ -250,8 +301,12 @@ pub fn rows(_ctx: &Ctx) -> anyhow::Result<Vec<Row>> {
             a > b10.contact_angle() && fo.bpfo > f.bpfo && fo.bpfi < f.bpfi,
         ));
     }
+    Ok(())
+}
 
-    // --- defect -------------------------------------------------------------------------
+/// Rows: defect.
+fn defect(f: &Fixtures, rows: &mut Vec<Row>) -> anyhow::Result<()> {
+    let Fixtures { b10, .. } = f;
     let r_o = b10.race_radius(Race::Outer);
     let defect = Defect { race: Race::Outer, position: -0.5e-3 / r_o, length: 1e-3, depth: 0.5e-3 };
     let healthy = eval(&b10, [10e-6, 0.0, 0.0, 0.0, 0.0], op(1000.0, 0.0), &[])?;
@@ -274,8 +329,12 @@ pub fn rows(_ctx: &Ctx) -> anyhow::Result<Vec<Row>> {
         "< 1e-5",
         w < 1e-5,
     ));
+    Ok(())
+}
 
-    // --- the paper's stiffness level (information) ---------------------------------------
+/// Rows: the paper's stiffness level (information).
+fn the_paper_s_stiffness_level_info(f: &Fixtures, rows: &mut Vec<Row>) -> anyhow::Result<()> {
+    let Fixtures { b10, .. } = f;
     let k_10 = mean_kyy(&b10, [10e-6, 0.0, 0.0, 0.0, 0.0], 1000.0)?;
     let k_5 = mean_kyy(&b10, [5e-6, 0.0, 0.0, 0.0, 0.0], 1000.0)?;
     rows.push(Row::check(
@@ -301,5 +360,5 @@ pub fn rows(_ctx: &Ctx) -> anyhow::Result<Vec<Row>> {
         format!("{:.3} um (axial force {:.1} N)", xi * 1e6, fa),
         "~2-3 um expected; bisection inside [0.05, 10] um",
     ));
-    Ok(rows)
+    Ok(())
 }
