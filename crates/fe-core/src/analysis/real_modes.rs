@@ -1,0 +1,337 @@
+//! Undamped normal modes: dense Cholesky reduction with the symmetric QR algorithm, and
+//! sparse shift-invert subspace iteration for a few modes of a large model.
+
+use std::f64::consts::PI;
+
+use faer::linalg::solvers::Solve;
+use faer::linalg::triangular_solve::{solve_lower_triangular_in_place, solve_upper_triangular_in_place};
+use faer::{Mat, MatRef, Side};
+
+use super::common::{DENSE_MODES_MATS, Sp, check_memory, check_square, norm1, par, sparse_times_dense};
+use crate::FeError;
+
+/// Undamped normal modes.
+#[derive(Debug, Clone)]
+pub struct RealModes {
+    /// Eigenvalues `omega^2` (rad^2/s^2), ascending; slightly negative values are round-off
+    /// of rigid-body modes, clearly negative ones mean an unstable (negative) stiffness.
+    pub eigenvalues: Vec<f64>,
+    /// Natural frequencies (Hz), `sqrt(max(omega^2, 0)) / (2 pi)`.
+    pub frequencies_hz: Vec<f64>,
+    /// Mode shapes, one column per mode, mass-normalised: `Phi^T M Phi = I`.
+    pub shapes: Mat<f64>,
+}
+
+/// Dense Cholesky factor `L` of `M = L L^T`.
+pub(super) fn mass_cholesky(m: &Sp) -> Result<Mat<f64>, FeError> {
+    check_memory("dense Cholesky factorisation of M", m.nrows(), 2.0, 0.0)?;
+    let Md = m.to_dense();
+    let llt = Md.llt(Side::Lower).map_err(|e| match e {
+        faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot { index } => FeError::Singular {
+            what: "mass",
+            index,
+            hint: "a free DOF carries no mass or inertia (give it mass, or fix it)",
+        },
+    })?;
+    Ok(llt.L().to_owned())
+}
+
+/// `L^{-1} A L^{-T}` for dense `A`.
+pub(super) fn congruence(L: MatRef<'_, f64>, A: MatRef<'_, f64>) -> Mat<f64> {
+    let mut X = A.to_owned();
+    solve_lower_triangular_in_place(L, X.as_mut(), par());
+    let mut Y = X.transpose().to_owned();
+    solve_lower_triangular_in_place(L, Y.as_mut(), par());
+    // Y = L^{-1} A^T L^{-T}
+    Y.transpose().to_owned()
+}
+
+/// Symmetric eigen-decomposition (ascending eigenvalues, orthonormal eigenvectors) by
+/// tridiagonalisation and the implicit QR algorithm.
+///
+/// faer 0.24's divide-and-conquer tridiagonal solver (used by `self_adjoint_eigen` from
+/// n = 128) returns wrong eigenvectors for matrices with exactly repeated eigenvalues, which
+/// every axisymmetric rotor has (two identical bending planes): residuals of 5e-4 were
+/// observed at n = 256. The QR algorithm is slower (about 3x) but accurate for them.
+pub fn symmetric_eigen(A: MatRef<'_, f64>) -> Result<(Vec<f64>, Mat<f64>), FeError> {
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::linalg::evd::{ComputeEigenvectors, SelfAdjointEvdParams, self_adjoint_evd, self_adjoint_evd_scratch};
+    let n = A.nrows();
+    let mut params: SelfAdjointEvdParams = faer::auto!(f64);
+    params.recursion_threshold = usize::MAX;
+    let mut s = faer::diag::Diag::<f64>::zeros(n);
+    let mut U = Mat::<f64>::zeros(n, n);
+    let p = par();
+    let mut buf = MemBuffer::new(self_adjoint_evd_scratch::<f64>(n, ComputeEigenvectors::Yes, p, params.into()));
+    self_adjoint_evd(A, s.as_mut(), Some(U.as_mut()), p, MemStack::new(&mut buf), params.into())
+        .map_err(|_| FeError::Numerical("symmetric eigen-solver"))?;
+    let s: Vec<f64> = s.column_vector().iter().copied().collect();
+    // ascending order (the QR path sorts already; keep it explicit)
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| s[a].total_cmp(&s[b]));
+    let vals = order.iter().map(|&i| s[i]).collect();
+    let vecs = Mat::<f64>::from_fn(n, n, |r, c| U[(r, order[c])]);
+    Ok((vals, vecs))
+}
+
+/// Lowest `n_modes` eigenpairs of `K phi = lambda M phi` by shift-invert block subspace
+/// iteration with Rayleigh-Ritz (Bathe): `X = (K - sigma M)^{-1} M Q`, Ritz pairs of
+/// `(X^T K X, X^T M X)`, `Q = X V`, with `p = max(2 n_modes, n_modes + 8)` vectors and the
+/// sparse Cholesky factorisation of `K - sigma M` computed once. The shift `sigma < 0`
+/// (a tiny fraction of `max K_ii / M_ii`, larger if needed) keeps the factorisation
+/// positive definite with rigid-body modes. Converged when every wanted pair has
+/// `|K q - lambda M q| <= 1e-9 max(|lambda|, 1e-6 t) |M q|`, `t = max K_ii/M_ii`.
+/// Returns `None` (caller falls back to the dense solver) if no shift gives a positive
+/// definite `K - sigma M` (e.g. a strongly negative stiffness) or it does not converge.
+pub(super) fn subspace_modes(
+    m: &Sp,
+    k: &Sp,
+    n_modes: usize,
+    start: Option<&Mat<f64>>,
+) -> Option<(RealModes, Mat<f64>)> {
+    let n = m.nrows();
+    let nm = n_modes.min(n);
+    if nm == 0 {
+        return None;
+    }
+    let p = (2 * nm).max(nm + 8).min(n);
+    // blocks of n x p (Q, X, K X, M X, the products) and p x p Ritz matrices
+    if check_memory("subspace iteration", p, 8.0, 10.0 * 8.0 * n as f64 * p as f64).is_err() {
+        return None;
+    }
+    let Md = |x: MatRef<'_, f64>| sparse_times_dense(m, x);
+    let Kd = |x: MatRef<'_, f64>| sparse_times_dense(k, x);
+    let t = (0..n).map(|i| sparse_diag(k, i).abs() / sparse_diag(m, i).max(f64::MIN_POSITIVE)).fold(0.0, f64::max);
+    // a massless DOF: let the dense path report the singular mass matrix
+    if !(t.is_finite() && t > 0.0) || (0..n).any(|i| sparse_diag(m, i) <= 0.0) {
+        return None;
+    }
+    let llt = shifted_cholesky(m, k, t)?;
+    let mut Q = start_block(n, p, start);
+    let floor = 1e-6 * t;
+    // round-off floor of a residual: |K q| is computed to ~eps ||K||_1 ||q|| per entry.
+    // On fine meshes (||K|| ~ 1e17 at 0.1 mm elements) that floor is far above
+    // 1e-9 lambda |M q| for the lowest modes, which then never pass the relative test;
+    // they are converged when their residual is at round-off level and the eigenvalues
+    // no longer move.
+    let k_norm = norm1(k);
+    let mut last_lam: Option<Vec<f64>> = None;
+    for _ in 0..300 {
+        let mut X = Md(Q.as_ref());
+        llt.solve_in_place(X.as_mut());
+        let KX = Kd(X.as_ref());
+        let MX = Md(X.as_ref());
+        let (lam, V) = rayleigh_ritz(&X, &KX, &MX)?;
+        Q = &X * &V;
+        // residuals of the wanted pairs, from K X V and M X V
+        let KQ = &KX * V.subcols(0, nm);
+        let MQ = &MX * V.subcols(0, nm);
+        let stalled = last_lam
+            .as_ref()
+            .is_some_and(|l: &Vec<f64>| (0..nm).all(|j| (lam[j] - l[j]).abs() <= 1e-10 * lam[j].abs().max(floor)));
+        let converged = (0..nm).all(|j| {
+            let (r, mq, q) = residual_norms(&KQ, &MQ, &Q, lam[j], j);
+            r <= 1e-9 * lam[j].abs().max(floor) * mq || (stalled && r <= 100.0 * f64::EPSILON * k_norm * q)
+        });
+        last_lam = Some(lam[..nm].to_vec());
+        if converged {
+            let eigenvalues: Vec<f64> = lam[..nm].to_vec();
+            let frequencies_hz = eigenvalues.iter().map(|&l| l.max(0.0).sqrt() / (2.0 * PI)).collect();
+            let shapes = Q.subcols(0, nm).to_owned();
+            return Some((RealModes { eigenvalues, frequencies_hz, shapes }, Q));
+        }
+    }
+    None
+}
+
+/// Diagonal entry `a_ii` of a sparse matrix (0 if not stored).
+fn sparse_diag(a: &Sp, i: usize) -> f64 {
+    let cp = a.symbolic().col_ptr();
+    let ri = a.symbolic().row_idx();
+    (cp[i]..cp[i + 1]).find(|&q| ri[q] == i).map_or(0.0, |q| a.val()[q])
+}
+
+/// Sparse Cholesky factor of `K - sigma M` for the first shift `sigma = -rel t`,
+/// `rel` in `1e-8, 1e-6, 1e-4, 1e-2`, that makes it positive definite (`t = max K_ii /
+/// M_ii`); `None` if none does.
+fn shifted_cholesky(m: &Sp, k: &Sp, t: f64) -> Option<faer::sparse::linalg::solvers::Llt<usize, f64>> {
+    for rel in [1e-8, 1e-6, 1e-4, 1e-2] {
+        let sigma = -rel * t;
+        let shifted = k + &(m * faer::Scale(-sigma));
+        if let Ok(llt) = shifted.sp_cholesky(Side::Lower) {
+            return Some(llt);
+        }
+    }
+    None
+}
+
+/// Start block of the subspace iteration: `start` if it has the right shape (warm start
+/// from a nearby problem's Ritz block), else a deterministic pseudo-random block
+/// (xorshift), of full rank with probability one.
+fn start_block(n: usize, p: usize, start: Option<&Mat<f64>>) -> Mat<f64> {
+    let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
+    match start {
+        Some(q) if q.nrows() == n && q.ncols() == p => q.clone(),
+        _ => Mat::<f64>::from_fn(n, p, |_, _| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        }),
+    }
+}
+
+/// Ritz pairs of `(X^T K X, X^T M X)` from `X`, `K X`, `M X`: eigenvalues ascending and
+/// `M`-orthonormal coefficient vectors `V` (`None` if `X^T M X` is not positive definite).
+fn rayleigh_ritz(X: &Mat<f64>, KX: &Mat<f64>, MX: &Mat<f64>) -> Option<(Vec<f64>, Mat<f64>)> {
+    let Kr = X.transpose() * KX;
+    let mut Mr = X.transpose() * MX;
+    symmetrise(&mut Mr);
+    let Lr = Mr.llt(Side::Lower).ok()?.L().to_owned();
+    let mut A = congruence(Lr.as_ref(), Kr.as_ref());
+    symmetrise(&mut A);
+    let (lam, mut V) = symmetric_eigen(A.as_ref()).ok()?;
+    solve_upper_triangular_in_place(Lr.transpose(), V.as_mut(), par());
+    Some((lam, V))
+}
+
+/// Replaces a square matrix by its symmetric part `(A + A^T) / 2`, in place.
+fn symmetrise(A: &mut Mat<f64>) {
+    for i in 0..A.nrows() {
+        for j in 0..i {
+            let s = 0.5 * (A[(i, j)] + A[(j, i)]);
+            A[(i, j)] = s;
+            A[(j, i)] = s;
+        }
+    }
+}
+
+/// Norms of the residual `K q - lambda M q`, of `M q` and of `q` for column `j` of the
+/// blocks `K Q`, `M Q`, `Q`.
+fn residual_norms(KQ: &Mat<f64>, MQ: &Mat<f64>, Q: &Mat<f64>, lam: f64, j: usize) -> (f64, f64, f64) {
+    let n = Q.nrows();
+    let mut r = 0.0;
+    let mut mq = 0.0;
+    let mut q2 = 0.0;
+    for i in 0..n {
+        let d = KQ[(i, j)] - lam * MQ[(i, j)];
+        r += d * d;
+        mq += MQ[(i, j)] * MQ[(i, j)];
+    }
+    for i in 0..n {
+        q2 += Q[(i, j)] * Q[(i, j)];
+    }
+    (r.sqrt(), mq.sqrt(), q2.sqrt())
+}
+
+/// Lowest `n_modes` undamped modes of `K phi = omega^2 M phi` (`M` symmetric positive
+/// definite, `K` symmetric), by dense Cholesky reduction `L^{-1} K L^{-T}` and a symmetric
+/// eigen-solver (fine up to a few thousand DOFs). For a few modes of a larger system
+/// (n >= 1500 DOFs and `n_modes <= n/4`) a sparse shift-invert subspace iteration is used
+/// instead (same results to ~1e-12 relative, much faster), with the dense path as
+/// fallback. Rigid-body modes come out with frequency 0 (eigenvalues at round-off level
+/// are clamped in `frequencies_hz`).
+pub fn natural_modes(m: &Sp, k: &Sp, n_modes: usize) -> Result<RealModes, FeError> {
+    let n = m.nrows();
+    if n == 0 {
+        return Err(FeError::Empty);
+    }
+    check_square("natural_modes: M", m, n)?;
+    check_square("natural_modes: K", k, n)?;
+    // A non-symmetric K (e.g. a bearing tangent with non-conservative gyroscopic
+    // tractions) has its undamped modes defined here as those of its symmetric part;
+    // the skew part belongs to the complex modes, which keep the full K.
+    let k = symmetric_part(k)?;
+    let k = k.as_ref();
+    if n >= SUBSPACE_MIN_DOF
+        && 4 * n_modes <= n
+        && let Some((modes, _)) = subspace_modes(m, k, n_modes, None)
+    {
+        return Ok(modes);
+    }
+    dense_modes(m, k, n_modes)
+}
+
+/// `(K + K^T) / 2`, borrowed when `K` is symmetric already.
+pub(super) fn symmetric_part(k: &Sp) -> Result<std::borrow::Cow<'_, Sp>, FeError> {
+    if is_symmetric(k) {
+        return Ok(std::borrow::Cow::Borrowed(k));
+    }
+    let kt = k.as_ref().transpose().to_col_major().map_err(|_| FeError::Empty)?;
+    Ok(std::borrow::Cow::Owned((k + &kt) * faer::Scale(0.5)))
+}
+
+/// Whether `a` equals its transpose exactly (entry by entry, same pattern).
+fn is_symmetric(a: &Sp) -> bool {
+    let cp = a.symbolic().col_ptr();
+    let ri = a.symbolic().row_idx();
+    let v = a.val();
+    for j in 0..a.ncols() {
+        for q in cp[j]..cp[j + 1] {
+            let i = ri[q];
+            if i == j {
+                continue;
+            }
+            // find (j, i): column i, row j
+            let found = ri[cp[i]..cp[i + 1]].binary_search(&j).ok().map(|r| v[cp[i] + r]);
+            if found != Some(v[q]) {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+/// Systems from this size on use shift-invert subspace iteration for a few modes. Below
+/// it the dense path is faster in practice: the subspace iteration needs many sweeps
+/// when the wanted modes come in close pairs (axisymmetric rotors: two bending planes,
+/// split by a few Hz at speed), and a dense solve of 1500 DOFs takes about a second.
+pub(super) const SUBSPACE_MIN_DOF: usize = 1500;
+
+/// All-dense path of [`natural_modes`].
+pub(super) fn dense_modes(m: &Sp, k: &Sp, n_modes: usize) -> Result<RealModes, FeError> {
+    let n = m.nrows();
+    check_memory("dense undamped eigen-solution", n, DENSE_MODES_MATS, 0.0)?;
+    let L = mass_cholesky(m)?;
+    let mut A = congruence(L.as_ref(), k.to_dense().as_ref());
+    symmetrise(&mut A);
+    let (s, U) = symmetric_eigen(A.as_ref())?;
+    let nm = n_modes.min(n);
+    let eigenvalues: Vec<f64> = s[..nm].to_vec();
+    let frequencies_hz = eigenvalues.iter().map(|&l| l.max(0.0).sqrt() / (2.0 * PI)).collect();
+    let mut shapes = U.subcols(0, nm).to_owned();
+    solve_upper_triangular_in_place(L.transpose(), shapes.as_mut(), par());
+    Ok(RealModes { eigenvalues, frequencies_hz, shapes })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::common::test_models::rotor;
+
+    #[test]
+    fn subspace_iteration_matches_dense_eigen_solver() {
+        for grounded in [true, false] {
+            let m = rotor(80, grounded);
+            let s = m.assemble().unwrap();
+            let nm = 24;
+            let (a, _) = subspace_modes(&s.mass, &s.stiffness, nm, None).expect("subspace iteration converges");
+            let b = dense_modes(&s.mass, &s.stiffness, nm).unwrap();
+            let lmax = b.eigenvalues[nm - 1];
+            for j in 0..nm {
+                // both are accurate to round-off (~1e-12 relative for elastic modes); rigid
+                // modes (free rotor) are zero to ~1e-12 of the highest wanted eigenvalue
+                let (la, lb) = (a.eigenvalues[j], b.eigenvalues[j]);
+                assert!((la - lb).abs() <= 1e-10 * lb.abs().max(1e-2 * lmax), "mode {j}: {la} vs {lb}");
+            }
+            // same subspaces: |Phi_a^T M Phi_b| is orthogonal on the wanted set (degenerate
+            // pairs make single vectors arbitrary, the spanned spaces are not); the last
+            // pair is excluded as it may be split from its partner by the cut-off
+            let P = a.shapes.transpose() * sparse_times_dense(&s.mass, b.shapes.as_ref());
+            for j in 0..nm - 2 {
+                let norm2: f64 = (0..nm).map(|i| P[(i, j)] * P[(i, j)]).sum();
+                assert!((norm2 - 1.0).abs() < 1e-8, "mode {j} not in the other subspace: {norm2}");
+            }
+        }
+    }
+}
