@@ -9,7 +9,9 @@
 //! * [`FeModel`]: nodes, elements, couplings and eliminated DOFs, assembled into sparse
 //!   (faer CSC) [`SystemMatrices`] that all share one symbolic pattern.
 //! * [`analysis`]: static solution, undamped modes, structural damping, complex modes at a
-//!   speed (full state space or reduced modal basis), Campbell diagrams and receptance FRFs.
+//!   speed (full state space or reduced modal basis), Campbell diagrams, receptance FRFs
+//!   and harmonic responses to a complex load.
+//! * [`sparse`]: linear combinations of sparse matrices and sparse matrix-vector products.
 //!
 //! # Conventions
 //!
@@ -32,7 +34,7 @@
 //! * Complex modes: first-order state space of the mass-normalised system, scaled so
 //!   that its blocks have the size of a frequency, solved by faer's non-symmetric eigen
 //!   solver, optionally after projection on an undamped modal basis.
-//! * Receptance: sparse complex LU with one symbolic factorisation for all frequencies
+//! * Receptance and harmonic response: sparse complex LU with one symbolic factorisation for all frequencies
 //!   (about 1 ms per frequency at 700 DOFs), or modal superposition with a static
 //!   residual when a dense damping matrix is present.
 //! * Element accuracy: with shear (phi > 0) the element's shear strain is constant per
@@ -53,6 +55,7 @@
 pub mod analysis;
 mod assembly;
 pub mod element;
+pub mod sparse;
 
 pub use assembly::{FeModel, LinearSystem, SystemMatrices};
 pub use element::{BeamElement, Coupling5, Disk, Dof, Mat5, Mat10, Material, NDOF_NODE, ShearCoefficient};

@@ -12,6 +12,7 @@ mod campbell;
 mod common;
 mod complex_modes;
 mod damping;
+mod harmonic;
 mod real_modes;
 mod receptance;
 mod statics;
@@ -22,6 +23,7 @@ pub use complex_modes::{
     ComplexModes, ModalBasis, WHIRL_THRESHOLD, Whirl, complex_modes, complex_modes_damped, forward_fraction,
 };
 pub use damping::{Damping, structural_damping};
+pub use harmonic::harmonic_response;
 pub use real_modes::{RealModes, natural_modes, symmetric_eigen};
 pub use receptance::{FrfMethod, receptance, receptance_damped, receptance_with};
 pub use statics::static_solve;

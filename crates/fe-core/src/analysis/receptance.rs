@@ -3,10 +3,10 @@
 use std::f64::consts::PI;
 
 use faer::linalg::solvers::Solve;
-use faer::sparse::{SparseColMat, SymbolicSparseColMat, Triplet};
-use faer::{Mat, Par, c64};
+use faer::{Mat, c64};
 
-use super::common::{Extra, Sp, check_dense, check_memory, check_square, project};
+use super::common::{Extra, check_dense, check_memory, check_square, project};
+use super::harmonic::DynamicStiffness;
 use super::{Damping, natural_modes, static_solve};
 use crate::{FeError, LinearSystem};
 
@@ -152,76 +152,19 @@ fn check_frf_finite(out: Vec<c64>, input_dof: usize) -> Result<Vec<c64>, FeError
     Ok(out)
 }
 
-/// Values of `M`, `C`, `K` on one common pattern (fast path: identical patterns).
-fn common_pattern(sys: &LinearSystem) -> Result<(SymbolicSparseColMat<usize>, [Vec<f64>; 3]), FeError> {
-    let same = |a: &Sp, b: &Sp| {
-        a.symbolic().col_ptr() == b.symbolic().col_ptr() && a.symbolic().row_idx() == b.symbolic().row_idx()
-    };
-    if same(&sys.m, &sys.k) && same(&sys.c, &sys.k) && sys.k.symbolic().col_nnz().is_none() {
-        return Ok((
-            sys.k.symbolic().to_owned().map_err(|_| FeError::Numerical("sparse pattern"))?,
-            [sys.m.val().to_vec(), sys.c.val().to_vec(), sys.k.val().to_vec()],
-        ));
-    }
-    // general case: union of the three patterns
-    let n = sys.m.nrows();
-    let mut trip: Vec<Triplet<usize, usize, f64>> = Vec::new();
-    for a in [&sys.m, &sys.c, &sys.k] {
-        for t in a.triplet_iter() {
-            trip.push(Triplet::new(t.row, t.col, 0.0));
-        }
-    }
-    for i in 0..n {
-        trip.push(Triplet::new(i, i, 0.0));
-    }
-    let union = Sp::try_new_from_triplets(n, n, &trip).map_err(|_| FeError::Numerical("sparse pattern"))?;
-    let sym = union.symbolic().to_owned().map_err(|_| FeError::Numerical("sparse pattern"))?;
-    let cp = sym.col_ptr().to_vec();
-    let ri = sym.row_idx().to_vec();
-    let scatter = |a: &Sp| {
-        let mut v = vec![0.0; ri.len()];
-        for t in a.triplet_iter() {
-            let col = &ri[cp[t.col]..cp[t.col + 1]];
-            let p = cp[t.col] + col.binary_search(&t.row).expect("union contains every entry");
-            v[p] += *t.val;
-        }
-        v
-    };
-    Ok((sym.clone(), [scatter(&sys.m), scatter(&sys.c), scatter(&sys.k)]))
-}
-
 fn receptance_sparse(sys: &LinearSystem, input: usize, output: usize, freqs: &[f64]) -> Result<Vec<c64>, FeError> {
-    use faer::dyn_stack::{MemBuffer, MemStack};
-    use faer::sparse::linalg::lu::{NumericLu, factorize_symbolic_lu};
     let n = sys.m.nrows();
-    let (sym, [mv, cv, kv]) = common_pattern(sys)?;
-    // symbolic analysis once; numeric storage and workspace reused: no allocation per frequency
-    let symbolic_lu = factorize_symbolic_lu(sym.as_ref(), Default::default())
-        .map_err(|_| FeError::Numerical("symbolic sparse LU"))?;
-    let mut numeric = NumericLu::<usize, c64>::new();
-    let p = Par::Seq;
-    let req = symbolic_lu
-        .factorize_numeric_lu_scratch::<c64>(p, Default::default())
-        .or(symbolic_lu.solve_in_place_scratch::<c64>(1, p));
-    let mut buf = MemBuffer::new(req);
-    let mut Z = SparseColMat::<usize, c64>::new(sym, vec![c64::new(0.0, 0.0); kv.len()]);
+    let mut z = DynamicStiffness::new(&sys.m, &sys.c, &sys.k)?;
     let mut rhs = Mat::<c64>::zeros(n, 1);
     let mut out = Vec::with_capacity(freqs.len());
     for &f in freqs {
-        let w = 2.0 * PI * f;
-        for (z, ((m, c), k)) in Z.val_mut().iter_mut().zip(mv.iter().zip(&cv).zip(&kv)) {
-            *z = c64::new(k - w * w * m, w * c);
-        }
-        let lu = symbolic_lu
-            .factorize_numeric_lu(&mut numeric, Z.as_ref(), p, MemStack::new(&mut buf), Default::default())
-            .map_err(|_| FeError::Singular {
-                what: "dynamic stiffness",
-                index: input,
-                hint: "structurally singular K - w^2 M + i w C",
-            })?;
         rhs.fill(c64::new(0.0, 0.0));
         rhs[(input, 0)] = c64::new(1.0, 0.0);
-        lu.solve_in_place_with_conj(faer::Conj::No, rhs.as_mut(), p, MemStack::new(&mut buf));
+        z.solve_in_place(2.0 * PI * f, rhs.as_mut()).map_err(|_| FeError::Singular {
+            what: "dynamic stiffness",
+            index: input,
+            hint: "structurally singular K - w^2 M + i w C",
+        })?;
         out.push(rhs[(output, 0)]);
     }
     Ok(out)
