@@ -12,6 +12,8 @@
 //!   speed (full state space or reduced modal basis), Campbell diagrams, receptance FRFs
 //!   and harmonic responses to a complex load.
 //! * [`sparse`]: linear combinations of sparse matrices and sparse matrix-vector products.
+//! * [`testing`]: reference cases with closed forms (the pinned-pinned Timoshenko beam),
+//!   shared by the tests, the validation report and the benchmarks.
 //!
 //! # Conventions
 //!
@@ -56,6 +58,7 @@ pub mod analysis;
 mod assembly;
 pub mod element;
 pub mod sparse;
+pub mod testing;
 
 pub use assembly::{FeModel, LinearSystem, SystemMatrices};
 pub use element::{BeamElement, Coupling5, Disk, Dof, Mat5, Mat10, Material, NDOF_NODE, ShearCoefficient};

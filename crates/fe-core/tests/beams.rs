@@ -5,12 +5,15 @@ mod common;
 
 use common::*;
 use fe_core::analysis::{natural_modes, static_solve};
+use fe_core::testing::PinnedBeam;
 use fe_core::{Dof, FeModel, ShearCoefficient};
 use std::f64::consts::PI;
 
-const L: f64 = 0.6;
-const OD: f64 = 0.08;
-const ID: f64 = 0.03;
+/// The shared reference beam (hollow steel shaft, L/OD = 7.5).
+const BEAM: PinnedBeam = PinnedBeam::reference(ShearCoefficient::Hutchinson);
+const L: f64 = BEAM.length;
+const OD: f64 = BEAM.outer_diameter;
+const ID: f64 = BEAM.inner_diameter;
 
 fn cantilever_tip(n: usize, shear: ShearCoefficient, load_dof: Dof) -> (FeModel, Vec<f64>) {
     let mut m = uniform_beam(n, L, OD, ID, shear);
@@ -51,26 +54,20 @@ fn cantilever_tip_deflection_with_shear_is_exact_for_any_mesh() {
     }
 }
 
-/// Bending-only pinned-pinned model (axial DOFs fixed so that rod modes do not interleave).
-fn pinned(n: usize, l: f64, od: f64, id: f64, shear: ShearCoefficient) -> Vec<f64> {
-    let mut m = uniform_beam(n, l, od, id, shear);
-    fix_all(&mut m, Dof::Ux);
-    for node in [0, n] {
-        m.fix(node, Dof::Uy).unwrap();
-        m.fix(node, Dof::Uz).unwrap();
-    }
-    let s = m.assemble().unwrap();
+/// Frequencies (Hz) of the bending-only pinned-pinned reference model on `n` elements.
+fn pinned(n: usize, shear: ShearCoefficient) -> Vec<f64> {
+    let s = PinnedBeam { shear, ..BEAM }.model(n).unwrap().assemble().unwrap();
     natural_modes(&s.mass, &s.stiffness, 12).unwrap().frequencies_hz
 }
 
 #[test]
 fn pinned_pinned_timoshenko_frequencies() {
     // stubby hollow shaft: L/OD = 7.5, shear and rotary inertia lower mode 4 by ~25 %
-    let e = element(L, OD, ID, ShearCoefficient::Hutchinson);
-    let f40 = pinned(40, L, OD, ID, ShearCoefficient::Hutchinson);
-    let f80 = pinned(80, L, OD, ID, ShearCoefficient::Hutchinson);
+    let e = BEAM.section();
+    let f40 = pinned(40, ShearCoefficient::Hutchinson);
+    let f80 = pinned(80, ShearCoefficient::Hutchinson);
     for mode in 1..=4 {
-        let exact = pinned_timoshenko(&e, L, mode) / (2.0 * PI);
+        let exact = BEAM.frequency_hz(mode);
         // each mode appears twice (two planes), identical by symmetry up to round-off
         let (a, b) = (f80[2 * mode - 2], f80[2 * mode - 1]);
         assert!(((a - b) / a).abs() < 1e-9, "planes differ: {a} {b}");
@@ -94,17 +91,10 @@ fn pinned_pinned_timoshenko_frequencies() {
 
 /// Frequency error of mode 2 of the pinned-pinned beam on 4, 8, 16 elements.
 fn pinned_errors(shear: ShearCoefficient) -> [f64; 3] {
-    let e = element(L, OD, ID, shear);
-    let exact = match shear {
-        // Rayleigh beam (rotary inertia, no shear): w^2 = E I k^4 / (rho A + rho I k^2)
-        ShearCoefficient::None => {
-            let k = 2.0 * PI / L;
-            let (ei, rho) = (e.material.youngs_modulus * e.inertia(), e.material.density);
-            (ei * k.powi(4) / (rho * e.area() + rho * e.inertia() * k * k)).sqrt()
-        }
-        _ => pinned_timoshenko(&e, L, 2),
-    } / (2.0 * PI);
-    [4, 8, 16].map(|n| ((pinned(n, L, OD, ID, shear)[2] - exact) / exact).abs())
+    // closed form: Timoshenko, or the Rayleigh beam (rotary inertia, no shear) for
+    // ShearCoefficient::None
+    let exact = PinnedBeam { shear, ..BEAM }.frequency_hz(2);
+    [4, 8, 16].map(|n| ((pinned(n, shear)[2] - exact) / exact).abs())
 }
 
 #[test]

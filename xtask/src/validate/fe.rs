@@ -7,54 +7,19 @@ use fe_core::analysis::{
     Damping, ModalBasis, Whirl, complex_modes, forward_fraction, natural_modes, receptance, static_solve,
     structural_damping,
 };
-use fe_core::{BeamElement, Coupling5, Disk, Dof, FeModel, Material, ShearCoefficient, c64};
+use fe_core::testing::{PinnedBeam, STEEL, fix_all, steel_element as element, uniform_beam};
+use fe_core::{Coupling5, Disk, Dof, FeModel, ShearCoefficient, c64};
 
 use super::{Ctx, Row};
 
-const STEEL: Material = Material { youngs_modulus: 2.1e11, poisson_ratio: 0.3, density: 7850.0 };
-const L: f64 = 0.6;
-const OD: f64 = 0.08;
-const ID: f64 = 0.03;
-
-fn element(l: f64, od: f64, id: f64, shear: ShearCoefficient) -> BeamElement {
-    BeamElement { length: l, outer_diameter: od, inner_diameter: id, material: STEEL, shear }
-}
-
-fn uniform_beam(n: usize, l: f64, od: f64, id: f64, shear: ShearCoefficient) -> anyhow::Result<FeModel> {
-    let mut m = FeModel::new();
-    m.add_nodes(n + 1);
-    for e in 0..n {
-        m.add_beam(e, e + 1, element(l / n as f64, od, id, shear), false, 0.0)?;
-    }
-    Ok(m)
-}
-
-fn fix_all(m: &mut FeModel, dof: Dof) -> anyhow::Result<()> {
-    for n in 0..m.n_nodes() {
-        m.fix(n, dof)?;
-    }
-    Ok(())
-}
-
-/// Lower root of the simply supported Timoshenko beam's frequency equation (rad/s).
-fn pinned_timoshenko(e: &BeamElement, l: f64, n: usize) -> f64 {
-    let k = n as f64 * PI / l;
-    let (ei, rho, a, i) = (e.material.youngs_modulus * e.inertia(), e.material.density, e.area(), e.inertia());
-    let kg = e.shear_coefficient() * e.material.shear_modulus();
-    let qa = rho * rho * i / kg;
-    let qb = -(rho * a + rho * i * k * k + ei * rho * k * k / kg);
-    let qc = ei * k.powi(4);
-    (2.0 * qc / (-qb + (qb * qb - 4.0 * qa * qc).sqrt())).sqrt()
-}
+/// The shared pinned-pinned reference beam (hollow steel shaft, L/OD = 7.5).
+const BEAM: PinnedBeam = PinnedBeam::reference(ShearCoefficient::Hutchinson);
+const L: f64 = BEAM.length;
+const OD: f64 = BEAM.outer_diameter;
+const ID: f64 = BEAM.inner_diameter;
 
 fn pinned_freqs(n: usize, shear: ShearCoefficient) -> anyhow::Result<Vec<f64>> {
-    let mut m = uniform_beam(n, L, OD, ID, shear)?;
-    fix_all(&mut m, Dof::Ux)?;
-    for node in [0, n] {
-        m.fix(node, Dof::Uy)?;
-        m.fix(node, Dof::Uz)?;
-    }
-    let s = m.assemble()?;
+    let s = PinnedBeam { shear, ..BEAM }.model(n)?.assemble()?;
     Ok(natural_modes(&s.mass, &s.stiffness, 8)?.frequencies_hz)
 }
 
@@ -138,11 +103,10 @@ fn static_rows(rows: &mut Vec<Row>) -> anyhow::Result<()> {
 
 fn frequency_rows(rows: &mut Vec<Row>) -> anyhow::Result<()> {
     // pinned-pinned Timoshenko (shear + rotary inertia), 80 elements: O(h^2) error <= 6e-4
-    let e = element(L, OD, ID, ShearCoefficient::Hutchinson);
     let f80 = pinned_freqs(80, ShearCoefficient::Hutchinson)?;
     let f40 = pinned_freqs(40, ShearCoefficient::Hutchinson)?;
     for mode in 1..=4 {
-        let exact = pinned_timoshenko(&e, L, mode) / (2.0 * PI);
+        let exact = BEAM.frequency_hz(mode);
         rows.push(Row::rel(format!("pinned Timoshenko beam mode {mode}, 80 el (Hz)"), f80[2 * mode - 2], exact, 6e-4));
         let rich = (4.0 * f80[2 * mode - 2] - f40[2 * mode - 2]) / 3.0;
         rows.push(Row::rel(format!("pinned Timoshenko mode {mode}, Richardson 40/80 el (Hz)"), rich, exact, 2e-6));
@@ -176,15 +140,8 @@ fn frequency_rows(rows: &mut Vec<Row>) -> anyhow::Result<()> {
         (ShearCoefficient::None, 3.5, 4.5, "Euler-Bernoulli (phi = 0), expected 4"),
         (ShearCoefficient::Hutchinson, 1.8, 2.3, "Timoshenko, expected 2 (shear strain constant per element)"),
     ] {
-        let e = element(L, OD, ID, shear);
-        let exact = match shear {
-            ShearCoefficient::None => {
-                let k = 2.0 * PI / L;
-                let (ei, rho) = (e.material.youngs_modulus * e.inertia(), e.material.density);
-                (ei * k.powi(4) / (rho * e.area() + rho * e.inertia() * k * k)).sqrt()
-            }
-            _ => pinned_timoshenko(&e, L, 2),
-        } / (2.0 * PI);
+        // Timoshenko closed form, or the Rayleigh beam's for ShearCoefficient::None
+        let exact = PinnedBeam { shear, ..BEAM }.frequency_hz(2);
         let mut errs = Vec::new();
         for n in [4, 8, 16] {
             errs.push(((pinned_freqs(n, shear)?[2] - exact) / exact).abs());
