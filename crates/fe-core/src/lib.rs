@@ -11,6 +11,8 @@
 //! * [`analysis`]: static solution, undamped modes, structural damping, complex modes at a
 //!   speed (full state space or reduced modal basis), Campbell diagrams, receptance FRFs
 //!   and harmonic responses to a complex load.
+//! * [`reduction`]: Craig-Bampton reduction (static constraint modes of retained boundary
+//!   DOFs plus fixed-interface normal modes) for fast time integration.
 //! * [`sparse`]: linear combinations of sparse matrices and sparse matrix-vector products.
 //! * [`testing`]: reference cases with closed forms (the pinned-pinned Timoshenko beam),
 //!   shared by the tests, the validation report and the benchmarks.
@@ -57,6 +59,7 @@
 pub mod analysis;
 mod assembly;
 pub mod element;
+pub mod reduction;
 pub mod sparse;
 pub mod testing;
 

@@ -13,7 +13,7 @@ mod common;
 mod complex_modes;
 mod damping;
 mod harmonic;
-mod real_modes;
+pub(crate) mod real_modes;
 mod receptance;
 mod statics;
 

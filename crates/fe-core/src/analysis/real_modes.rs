@@ -37,7 +37,7 @@ pub(super) fn mass_cholesky(m: &Sp) -> Result<Mat<f64>, FeError> {
 }
 
 /// `L^{-1} A L^{-T}` for dense `A`.
-pub(super) fn congruence(L: MatRef<'_, f64>, A: MatRef<'_, f64>) -> Mat<f64> {
+pub(crate) fn congruence(L: MatRef<'_, f64>, A: MatRef<'_, f64>) -> Mat<f64> {
     let mut X = A.to_owned();
     solve_lower_triangular_in_place(L, X.as_mut(), par());
     let mut Y = X.transpose().to_owned();
@@ -253,7 +253,7 @@ pub fn natural_modes(m: &Sp, k: &Sp, n_modes: usize) -> Result<RealModes, FeErro
 }
 
 /// `(K + K^T) / 2`, borrowed when `K` is symmetric already.
-pub(super) fn symmetric_part(k: &Sp) -> Result<std::borrow::Cow<'_, Sp>, FeError> {
+pub(crate) fn symmetric_part(k: &Sp) -> Result<std::borrow::Cow<'_, Sp>, FeError> {
     if is_symmetric(k) {
         return Ok(std::borrow::Cow::Borrowed(k));
     }

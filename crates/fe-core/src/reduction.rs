@@ -1,0 +1,380 @@
+//! Craig-Bampton component mode synthesis: reduction of a large linear structure to its
+//! boundary DOFs plus a few fixed-interface normal modes, for fast time integration with
+//! nonlinear elements (bearings) acting on the boundary.
+//!
+//! # Method
+//!
+//! The DOFs are split into retained boundary DOFs `b` (bearing DOFs, load-input DOFs,
+//! output DOFs) and the interior `i`. The transformation
+//!
+//! ```text
+//! x = T q,   q = [u_b; eta],   T = [ I      0     ]   (rows of the boundary DOFs)
+//!                                  [ Psi    Phi_i ]   (rows of the interior DOFs)
+//! ```
+//!
+//! has the static constraint modes `Psi = -K_ii^{-1} K_ib` (the interior's static response
+//! to a unit displacement of each boundary DOF, the others held at zero) and the lowest
+//! `m` fixed-interface normal modes `K_ii Phi_i = M_ii Phi_i Lambda`, mass-normalised
+//! (`Phi_i^T M_ii Phi_i = I`). The reduced matrices are the Galerkin projections
+//! `A_r = T^T A T` of each full matrix; with `T` built from `(M, K)` only, the projection
+//! of a speed-dependent matrix (gyroscopic `G`, centrifugal `M_C`, bearing tangent) at
+//! any speed is exactly `T^T (Omega G) T = Omega T^T G T`, so each matrix is projected
+//! once ([`CraigBampton::project`]) and combined per run.
+//!
+//! # Conventions
+//!
+//! * The reduced coordinates are ordered `[u_b (in the order of the given boundary
+//!   list); eta_1..eta_m]`. The first `n_b` reduced coordinates **are** the physical
+//!   boundary displacements (m, rad), because `T` is the identity on the boundary rows:
+//!   a bearing acting on boundary DOFs acts on the same numbers in the reduced model
+//!   ([`CraigBampton::boundary_coordinate`]), and a load on boundary DOFs enters the
+//!   reduced model unchanged. The modal coordinates `eta` (m sqrt(kg)) have no physical
+//!   location.
+//! * Exact properties: any static response to loads on the boundary DOFs is reproduced
+//!   exactly (the constraint modes span it); the reduced eigenvalues are Rayleigh-Ritz
+//!   upper bounds of the full ones, decreasing monotonically as modes are added (nested
+//!   subspaces); the error is governed by the first omitted fixed-interface frequency.
+//! * Units: SI throughout; frequencies named `_hz` in Hz, eigenvalues in rad^2/s^2.
+#![allow(non_snake_case)]
+
+use std::f64::consts::PI;
+
+use faer::linalg::solvers::Solve;
+use faer::linalg::triangular_solve::solve_upper_triangular_in_place;
+use faer::sparse::{SparseColMat, Triplet};
+use faer::{Mat, Par, Side};
+
+use crate::FeError;
+use crate::analysis::real_modes::{congruence, symmetric_part};
+use crate::analysis::{RealModes, natural_modes, sparse_times_dense, symmetric_eigen};
+
+type Sp = SparseColMat<usize, f64>;
+
+/// A Craig-Bampton reduced model of `(M, K)` (see the [module documentation](self)).
+#[derive(Debug, Clone)]
+pub struct CraigBampton {
+    /// Retained boundary DOFs (global indices), in the order of the reduced coordinates.
+    boundary: Vec<usize>,
+    /// `position[dof] = Some(k)` if `dof` is boundary DOF `k`.
+    position: Vec<Option<usize>>,
+    /// The transformation `T` (`n x r`, `r = n_b + m`): column `k < n_b` is the static
+    /// constraint mode of boundary DOF `k`, column `n_b + j` the fixed-interface mode `j`.
+    pub transformation: Mat<f64>,
+    /// Reduced mass `T^T M T` (`r x r`, symmetric).
+    pub mass: Mat<f64>,
+    /// Reduced stiffness `T^T K T` (`r x r`). For a symmetric `K` it is symmetric and
+    /// block diagonal up to round-off: `[K_bb + K_bi Psi, 0; 0, Lambda]`.
+    pub stiffness: Mat<f64>,
+    /// Eigenvalues `omega^2` (rad^2/s^2) of the retained fixed-interface modes, ascending.
+    pub interior_eigenvalues: Vec<f64>,
+}
+
+impl CraigBampton {
+    /// Builds the reduction of the `n x n` sparse `M` (symmetric positive definite) and
+    /// `K` (symmetric; a non-symmetric `K` builds `T` from its symmetric part and is
+    /// projected whole) on the `boundary` DOFs with `n_modes` fixed-interface modes
+    /// (`n_modes = 0` is Guyan's static condensation).
+    ///
+    /// The constraint modes come from one sparse Cholesky factorisation of `K_ii`; the
+    /// fixed-interface modes from [`natural_modes`] of `(M_ii, K_ii)` (dense symmetric
+    /// QR for small interiors, sparse shift-invert subspace iteration for a few modes of
+    /// a large one).
+    ///
+    /// # Errors
+    ///
+    /// [`FeError::DofOutOfRange`] or [`FeError::InvalidParameter`] for a boundary DOF out
+    /// of range or repeated, or `n_modes` above the number of interior DOFs;
+    /// [`FeError::Singular`] if `K_ii` is not positive definite (the boundary does not
+    /// restrain every rigid-body motion of the interior: retain more DOFs).
+    pub fn new(m: &Sp, k: &Sp, boundary: &[usize], n_modes: usize) -> Result<CraigBampton, FeError> {
+        let n = m.nrows();
+        check_square("CraigBampton: M", m, n)?;
+        check_square("CraigBampton: K", k, n)?;
+        let position = boundary_positions(boundary, n)?;
+        let interior: Vec<usize> = (0..n).filter(|&d| position[d].is_none()).collect();
+        let ni = interior.len();
+        if n_modes > ni {
+            return Err(FeError::invalid("CraigBampton: n_modes", n_modes as f64, "must not exceed the interior DOFs"));
+        }
+        // interior index of each global DOF
+        let mut local = vec![usize::MAX; n];
+        for (l, &d) in interior.iter().enumerate() {
+            local[d] = l;
+        }
+        let ks = symmetric_part(k)?;
+        let ks = ks.as_ref();
+        let nb = boundary.len();
+        let r = nb + n_modes;
+        let mut T = Mat::<f64>::zeros(n, r);
+        for (j, &b) in boundary.iter().enumerate() {
+            T[(b, j)] = 1.0;
+        }
+        let mut interior_eigenvalues = Vec::new();
+        if ni > 0 {
+            let kii = interior_block(ks, &interior, &local)?;
+            let psi = constraint_modes(ks, &kii, boundary, &local, ni)?;
+            for j in 0..nb {
+                for (l, &d) in interior.iter().enumerate() {
+                    T[(d, j)] = psi[(l, j)];
+                }
+            }
+            if n_modes > 0 {
+                let mii = interior_block(m, &interior, &local)?;
+                let modes = natural_modes(&mii, &kii, n_modes)?;
+                for j in 0..n_modes {
+                    for (l, &d) in interior.iter().enumerate() {
+                        T[(d, nb + j)] = modes.shapes[(l, j)];
+                    }
+                }
+                interior_eigenvalues = modes.eigenvalues;
+            }
+        }
+        let mut cb = CraigBampton {
+            boundary: boundary.to_vec(),
+            position,
+            transformation: T,
+            mass: Mat::zeros(0, 0),
+            stiffness: Mat::zeros(0, 0),
+            interior_eigenvalues,
+        };
+        cb.mass = cb.project(m)?;
+        cb.stiffness = cb.project(k)?;
+        Ok(cb)
+    }
+
+    /// Number of full DOFs `n`.
+    pub fn n_full(&self) -> usize {
+        self.transformation.nrows()
+    }
+
+    /// Number of reduced coordinates `r = n_b + m`.
+    pub fn n_reduced(&self) -> usize {
+        self.transformation.ncols()
+    }
+
+    /// Number of boundary DOFs `n_b` (the first `n_b` reduced coordinates).
+    pub fn n_boundary(&self) -> usize {
+        self.boundary.len()
+    }
+
+    /// The boundary DOFs (global indices) in reduced-coordinate order.
+    pub fn boundary(&self) -> &[usize] {
+        &self.boundary
+    }
+
+    /// The reduced coordinate of a boundary DOF (its position in the boundary list),
+    /// `None` for an interior DOF. That coordinate is the DOF's physical displacement.
+    pub fn boundary_coordinate(&self, dof: usize) -> Option<usize> {
+        self.position.get(dof).copied().flatten()
+    }
+
+    /// The Galerkin projection `T^T A T` (`r x r`) of any `n x n` sparse matrix: damping
+    /// `C`, gyroscopic `G` (project once, scale by the run's speed), geometric or
+    /// centrifugal stiffness. An exactly symmetric `A` gives an exactly symmetric result,
+    /// an exactly skew `A` an exactly skew one (the round-off asymmetry of the products
+    /// is averaged out).
+    pub fn project(&self, a: &Sp) -> Result<Mat<f64>, FeError> {
+        check_square("CraigBampton::project: A", a, self.n_full())?;
+        let T = self.transformation.as_ref();
+        let mut P = T.transpose() * sparse_times_dense(a, T);
+        match symmetry(a) {
+            Symmetry::Symmetric => average(&mut P, 1.0),
+            Symmetry::Skew => average(&mut P, -1.0),
+            Symmetry::None => {}
+        }
+        Ok(P)
+    }
+
+    /// The reduced load `T^T f = [f_b + Psi^T f_i; Phi_i^T f_i]` (length `r`) of a full
+    /// load `f` (length `n`); a load on boundary DOFs only gives `[f_b; 0]`.
+    pub fn reduce_load(&self, f: &[f64]) -> Result<Vec<f64>, FeError> {
+        let n = self.n_full();
+        if f.len() != n {
+            return Err(FeError::DimensionMismatch { what: "CraigBampton::reduce_load: f", expected: n, got: f.len() });
+        }
+        let T = &self.transformation;
+        Ok((0..self.n_reduced()).map(|j| (0..n).map(|i| T[(i, j)] * f[i]).sum()).collect())
+    }
+
+    /// Full displacements `x_d = T[d, :] q` at the chosen DOFs from reduced coordinates
+    /// `q` (length `r`). Boundary DOFs return their own coordinate exactly.
+    pub fn recover(&self, q: &[f64], dofs: &[usize]) -> Result<Vec<f64>, FeError> {
+        let rows = self.recovery_matrix(dofs)?;
+        if q.len() != self.n_reduced() {
+            return Err(FeError::DimensionMismatch {
+                what: "CraigBampton::recover: q",
+                expected: self.n_reduced(),
+                got: q.len(),
+            });
+        }
+        Ok((0..dofs.len()).map(|i| (0..q.len()).map(|j| rows[(i, j)] * q[j]).sum()).collect())
+    }
+
+    /// The rows of `T` at `dofs` (`dofs.len() x r`): the output matrix of a time
+    /// integration in reduced coordinates (`y = R q`), precomputed once.
+    pub fn recovery_matrix(&self, dofs: &[usize]) -> Result<Mat<f64>, FeError> {
+        let n = self.n_full();
+        if let Some(&d) = dofs.iter().find(|&&d| d >= n) {
+            return Err(FeError::DofOutOfRange { what: "CraigBampton: recovery DOF", index: d, n_dof: n });
+        }
+        Ok(Mat::from_fn(dofs.len(), self.n_reduced(), |i, j| self.transformation[(dofs[i], j)]))
+    }
+
+    /// All full displacements `x = T q`.
+    pub fn expand(&self, q: &[f64]) -> Result<Vec<f64>, FeError> {
+        let all: Vec<usize> = (0..self.n_full()).collect();
+        self.recover(q, &all)
+    }
+
+    /// The lowest `n_modes` undamped modes of the reduced model `(T^T M T, T^T K T)`,
+    /// shapes in reduced coordinates (mass-normalised on the reduced mass; expand with
+    /// [`CraigBampton::expand`]). Dense Cholesky reduction and the symmetric QR
+    /// algorithm, `O(r^3)`.
+    pub fn reduced_modes(&self, n_modes: usize) -> Result<RealModes, FeError> {
+        let r = self.n_reduced();
+        if r == 0 {
+            return Err(FeError::Empty);
+        }
+        let llt = self.mass.llt(Side::Lower).map_err(|_| FeError::Singular {
+            what: "reduced mass",
+            index: 0,
+            hint: "the reduced mass is not positive definite (massless boundary DOFs?)",
+        })?;
+        let L = llt.L().to_owned();
+        let mut A = congruence(L.as_ref(), self.stiffness.as_ref());
+        average(&mut A, 1.0);
+        let (s, U) = symmetric_eigen(A.as_ref())?;
+        let nm = n_modes.min(r);
+        let eigenvalues: Vec<f64> = s[..nm].to_vec();
+        let frequencies_hz = eigenvalues.iter().map(|&l| l.max(0.0).sqrt() / (2.0 * PI)).collect();
+        let mut shapes = U.subcols(0, nm).to_owned();
+        solve_upper_triangular_in_place(L.transpose(), shapes.as_mut(), Par::Seq);
+        Ok(RealModes { eigenvalues, frequencies_hz, shapes })
+    }
+
+    /// Frequencies (Hz) of the retained fixed-interface modes.
+    pub fn interior_frequencies_hz(&self) -> Vec<f64> {
+        self.interior_eigenvalues.iter().map(|&l| l.max(0.0).sqrt() / (2.0 * PI)).collect()
+    }
+}
+
+fn check_square(what: &'static str, a: &Sp, n: usize) -> Result<(), FeError> {
+    if a.nrows() != n || a.ncols() != n {
+        return Err(FeError::DimensionMismatch { what, expected: n, got: a.nrows().max(a.ncols()) });
+    }
+    if n == 0 {
+        return Err(FeError::Empty);
+    }
+    Ok(())
+}
+
+/// `position[dof]` of each boundary DOF; refuses out-of-range and repeated DOFs.
+fn boundary_positions(boundary: &[usize], n: usize) -> Result<Vec<Option<usize>>, FeError> {
+    let mut position = vec![None; n];
+    for (k, &d) in boundary.iter().enumerate() {
+        if d >= n {
+            return Err(FeError::DofOutOfRange { what: "CraigBampton: boundary DOF", index: d, n_dof: n });
+        }
+        if position[d].is_some() {
+            return Err(FeError::invalid("CraigBampton: boundary DOF", d as f64, "listed twice"));
+        }
+        position[d] = Some(k);
+    }
+    Ok(position)
+}
+
+/// The interior block `A_ii` as a sparse matrix on the interior numbering `local`.
+fn interior_block(a: &Sp, interior: &[usize], local: &[usize]) -> Result<Sp, FeError> {
+    let ni = interior.len();
+    let mut trip = Vec::new();
+    for (lj, &j) in interior.iter().enumerate() {
+        let cp = a.symbolic().col_ptr();
+        let ri = a.symbolic().row_idx();
+        for q in cp[j]..cp[j + 1] {
+            let li = local[ri[q]];
+            if li != usize::MAX {
+                trip.push(Triplet::new(li, lj, a.val()[q]));
+            }
+        }
+    }
+    Sp::try_new_from_triplets(ni, ni, &trip).map_err(|_| FeError::Numerical("CraigBampton: interior block"))
+}
+
+/// Static constraint modes `Psi = -K_ii^{-1} K_ib` (`n_i x n_b`) by sparse Cholesky.
+fn constraint_modes(k: &Sp, kii: &Sp, boundary: &[usize], local: &[usize], ni: usize) -> Result<Mat<f64>, FeError> {
+    let llt = kii.sp_cholesky(Side::Lower).map_err(|e| match e {
+        faer::sparse::linalg::LltError::Numeric(faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot {
+            index,
+        }) => FeError::Singular {
+            what: "interior stiffness K_ii",
+            index,
+            hint: "the boundary DOFs do not restrain every rigid-body motion of the interior: retain more DOFs",
+        },
+        _ => FeError::Numerical("sparse Cholesky of K_ii"),
+    })?;
+    // -K_ib, column by column from the boundary columns of K
+    let mut psi = Mat::<f64>::zeros(ni, boundary.len());
+    let cp = k.symbolic().col_ptr();
+    let ri = k.symbolic().row_idx();
+    for (jb, &b) in boundary.iter().enumerate() {
+        for q in cp[b]..cp[b + 1] {
+            let li = local[ri[q]];
+            if li != usize::MAX {
+                psi[(li, jb)] = -k.val()[q];
+            }
+        }
+    }
+    llt.solve_in_place(psi.as_mut());
+    let finite = (0..boundary.len()).all(|j| (0..ni).all(|i| psi[(i, j)].is_finite()));
+    if !finite {
+        return Err(FeError::Singular {
+            what: "interior stiffness K_ii",
+            index: 0,
+            hint: "the constraint modes are not finite: retain more DOFs",
+        });
+    }
+    Ok(psi)
+}
+
+enum Symmetry {
+    Symmetric,
+    Skew,
+    None,
+}
+
+/// Whether `a` is exactly symmetric, exactly skew, or neither (entry by entry).
+fn symmetry(a: &Sp) -> Symmetry {
+    let cp = a.symbolic().col_ptr();
+    let ri = a.symbolic().row_idx();
+    let v = a.val();
+    let (mut sym, mut skew) = (true, true);
+    for j in 0..a.ncols() {
+        for q in cp[j]..cp[j + 1] {
+            let i = ri[q];
+            let t = ri[cp[i]..cp[i + 1]].binary_search(&j).ok().map_or(0.0, |p| v[cp[i] + p]);
+            sym &= t == v[q];
+            skew &= t == -v[q];
+        }
+        if !sym && !skew {
+            return Symmetry::None;
+        }
+    }
+    if sym {
+        Symmetry::Symmetric
+    } else if skew {
+        Symmetry::Skew
+    } else {
+        Symmetry::None
+    }
+}
+
+/// `A <- (A + s A^T) / 2` in place (`s = 1`: symmetric part, `s = -1`: skew part).
+fn average(A: &mut Mat<f64>, s: f64) {
+    for i in 0..A.nrows() {
+        for j in 0..=i {
+            let v = 0.5 * (A[(i, j)] + s * A[(j, i)]);
+            A[(i, j)] = v;
+            A[(j, i)] = s * v;
+        }
+    }
+}
