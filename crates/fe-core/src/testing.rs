@@ -3,11 +3,13 @@
 //!
 //! The main case is the pinned-pinned (simply supported) uniform Timoshenko beam, whose
 //! bending frequencies solve a quadratic in `omega^2` for each wavenumber `k = n pi / L`
-//! (shear deformation and rotary inertia included). Units are SI (m, kg, Pa, rad/s, Hz).
+//! (shear deformation and rotary inertia included). A spindle-like stepped rotor on four
+//! bearing springs serves the reduction tests and benchmarks. Units are SI (m, kg, Pa,
+//! rad/s, Hz).
 
 use std::f64::consts::PI;
 
-use crate::{BeamElement, Dof, FeError, FeModel, Material, ShearCoefficient};
+use crate::{BeamElement, Coupling5, Disk, Dof, FeError, FeModel, Material, ShearCoefficient};
 
 /// Structural steel of the reference cases: E = 210 GPa, nu = 0.3, rho = 7850 kg/m^3.
 pub const STEEL: Material = Material { youngs_modulus: 2.1e11, poisson_ratio: 0.3, density: 7850.0 };
@@ -110,6 +112,38 @@ impl PinnedBeam {
         };
         omega / (2.0 * PI)
     }
+}
+
+/// Nodes of the four bearings of [`spindle_like`] with `n_el` elements.
+pub fn bearing_nodes(n_el: usize) -> [usize; 4] {
+    [n_el / 10, n_el / 5, 4 * n_el / 5, 8 * n_el / 9]
+}
+
+/// A spindle-like rotating stepped hollow shaft (0.5 m; OD 70/60/50 mm, bore 30 mm) of
+/// `n_el` elements, a tool holder at the nose (node 0) and a pulley at the rear, on four
+/// bearing springs to ground (front pair stiff axially, rear pair floating). 99 elements
+/// give 500 DOFs; every DOF is free (the springs restrain the rigid-body motions).
+pub fn spindle_like(n_el: usize) -> Result<FeModel, FeError> {
+    let mut m = FeModel::new();
+    m.add_nodes(n_el + 1);
+    let h = 0.5 / n_el as f64;
+    for k in 0..n_el {
+        let od = if k < n_el / 3 {
+            0.07
+        } else if k < 2 * n_el / 3 {
+            0.06
+        } else {
+            0.05
+        };
+        m.add_beam(k, k + 1, steel_element(h, od, 0.03, ShearCoefficient::Hutchinson), true, 0.0)?;
+    }
+    m.add_disk(0, Disk::tube(0.09, 0.03, 0.06, 7800.0), true)?;
+    m.add_disk(n_el, Disk::tube(0.12, 0.05, 0.03, 7800.0), true)?;
+    for (j, node) in bearing_nodes(n_el).into_iter().enumerate() {
+        let (ka, kr) = if j < 2 { (1e8, 3e8) } else { (1e6, 1.5e8) };
+        m.add_coupling(node, None, Coupling5::diagonal([ka, kr, kr, 2e3, 2e3], [0.0; 5]))?;
+    }
+    Ok(m)
 }
 
 #[cfg(test)]

@@ -7,39 +7,8 @@ use faer::linalg::solvers::{DenseSolveCore, Solve};
 use faer::sparse::{SparseColMat, Triplet};
 use fe_core::analysis::{ModalBasis, complex_modes, natural_modes, static_solve};
 use fe_core::reduction::CraigBampton;
-use fe_core::testing::steel_element;
-use fe_core::{Coupling5, Disk, Dof, FeError, FeModel, LinearSystem, ShearCoefficient};
-
-/// Nodes of the four bearings of [`spindle_like`] with `n_el` elements.
-fn bearing_nodes(n_el: usize) -> [usize; 4] {
-    [n_el / 10, n_el / 5, 4 * n_el / 5, 8 * n_el / 9]
-}
-
-/// A spindle-like rotating stepped hollow shaft (0.5 m; OD 70/60/50 mm, bore 30 mm) of
-/// `n_el` elements, a tool holder at the nose (node 0) and a pulley at the rear, on four
-/// bearing springs to ground (front pair stiff axially, rear pair floating).
-fn spindle_like(n_el: usize) -> FeModel {
-    let mut m = FeModel::new();
-    m.add_nodes(n_el + 1);
-    let h = 0.5 / n_el as f64;
-    for k in 0..n_el {
-        let od = if k < n_el / 3 {
-            0.07
-        } else if k < 2 * n_el / 3 {
-            0.06
-        } else {
-            0.05
-        };
-        m.add_beam(k, k + 1, steel_element(h, od, 0.03, ShearCoefficient::Hutchinson), true, 0.0).unwrap();
-    }
-    m.add_disk(0, Disk::tube(0.09, 0.03, 0.06, 7800.0), true).unwrap();
-    m.add_disk(n_el, Disk::tube(0.12, 0.05, 0.03, 7800.0), true).unwrap();
-    for (j, node) in bearing_nodes(n_el).into_iter().enumerate() {
-        let (ka, kr) = if j < 2 { (1e8, 3e8) } else { (1e6, 1.5e8) };
-        m.add_coupling(node, None, Coupling5::diagonal([ka, kr, kr, 2e3, 2e3], [0.0; 5])).unwrap();
-    }
-    m
-}
+use fe_core::testing::{bearing_nodes, spindle_like, steel_element};
+use fe_core::{Dof, FeError, FeModel, LinearSystem, ShearCoefficient};
 
 /// Boundary DOFs: all five DOFs of each bearing node, and the nose's `uy`, `uz` (load
 /// input and output).
@@ -75,7 +44,7 @@ fn cond1(a: &Mat<f64>) -> f64 {
 #[test]
 fn static_response_to_boundary_loads_is_exact() {
     let n_el = 60;
-    let model = spindle_like(n_el);
+    let model = spindle_like(n_el).unwrap();
     let s = model.assemble().unwrap();
     let bnd = boundary(&model, n_el);
     let n = model.n_dof();
@@ -130,7 +99,7 @@ fn static_response_to_boundary_loads_is_exact() {
 #[test]
 fn reduced_eigenfrequencies_converge_monotonically_to_the_full_ones() {
     let n_el = 99; // 500 DOFs
-    let model = spindle_like(n_el);
+    let model = spindle_like(n_el).unwrap();
     let s = model.assemble().unwrap();
     assert_eq!(model.n_dof(), 500);
     let bnd = boundary(&model, n_el);
@@ -192,7 +161,7 @@ fn reduced_eigenfrequencies_converge_monotonically_to_the_full_ones() {
 #[test]
 fn gyroscopic_complex_modes_of_the_reduced_model_converge_to_the_full_ones() {
     let n_el = 40;
-    let model = spindle_like(n_el);
+    let model = spindle_like(n_el).unwrap();
     let s = model.assemble().unwrap();
     let bnd = boundary(&model, n_el);
     let omega = 2000.0; // rad/s, about 19 krpm
@@ -230,7 +199,7 @@ fn gyroscopic_complex_modes_of_the_reduced_model_converge_to_the_full_ones() {
 #[test]
 fn recovery_and_projection_conventions() {
     let n_el = 30;
-    let model = spindle_like(n_el);
+    let model = spindle_like(n_el).unwrap();
     let s = model.assemble().unwrap();
     let bnd = boundary(&model, n_el);
     let cb = CraigBampton::new(&s.mass, &s.stiffness, &bnd, 6).unwrap();
@@ -280,7 +249,7 @@ fn recovery_and_projection_conventions() {
 #[test]
 fn refusals_name_the_problem() {
     let n_el = 10;
-    let model = spindle_like(n_el);
+    let model = spindle_like(n_el).unwrap();
     let s = model.assemble().unwrap();
     let n = model.n_dof();
     let e = CraigBampton::new(&s.mass, &s.stiffness, &[0, n], 2).unwrap_err();
