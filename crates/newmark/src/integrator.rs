@@ -158,18 +158,7 @@ impl Integrator {
             return Err(NewmarkError::InvalidParameter { name: "dt", value: dt, reason: "must be finite and > 0" });
         }
         let n = m.nrows();
-        check_square("M", m, n)?;
-        check_square("C", c, n)?;
-        check_square("K", k, n)?;
-        check_len("selection columns", n, t.n())?;
-        let mass = Csc::from_faer(m);
-        let damp = Csc::from_faer(c);
-        let stiff = Csc::from_faer(k);
-        for (name, a) in [("M", &mass), ("C", &damp), ("K", &stiff)] {
-            if !a.all_finite() {
-                return Err(NewmarkError::NonFinite { time: f64::NAN, quantity: name });
-            }
-        }
+        let (mass, damp, stiff) = checked_matrices(m, c, k, &t, n)?;
         let NewmarkParams { gamma, beta, alpha } = params;
         let a0 = 1.0 / (beta * dt * dt);
         let a1 = gamma / (beta * dt);
@@ -178,81 +167,12 @@ impl Integrator {
         let c4 = 1.0 - gamma / beta;
         let c5 = dt * (1.0 - gamma / (2.0 * beta));
         let s = 1.0 + alpha;
-
-        // K_hat = a0 M + s a1 C + s K (duplicates summed by faer)
-        let mut trip = Vec::new();
-        trip.extend(mass.triplets().map(|(i, j, v)| Triplet::new(i, j, a0 * v)));
-        trip.extend(damp.triplets().map(|(i, j, v)| Triplet::new(i, j, s * a1 * v)));
-        trip.extend(stiff.triplets().map(|(i, j, v)| Triplet::new(i, j, s * v)));
-        for i in 0..n {
-            // keep the diagonal structurally present so that the symbolic LU sees it
-            trip.push(Triplet::new(i, i, 0.0));
-        }
-        let k_hat = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &trip).map_err(|e| {
-            NewmarkError::NotFactorisable { matrix: "K_hat", reason: format!("assembly failed: {e:?}") }
-        })?;
-        let not_fact = |reason: String| NewmarkError::NotFactorisable { matrix: "K_hat", reason };
-        let lu_sym = factorize_symbolic_lu(k_hat.symbolic(), Default::default())
-            .map_err(|e| not_fact(format!("symbolic LU failed: {e:?}")))?;
-        let mut lu_num = NumericLu::new();
-        {
-            let mut mem = MemBuffer::new(lu_sym.factorize_numeric_lu_scratch::<f64>(Par::Seq, Default::default()));
-            lu_sym
-                .factorize_numeric_lu(
-                    &mut lu_num,
-                    k_hat.as_ref(),
-                    Par::Seq,
-                    MemStack::new(&mut mem),
-                    Default::default(),
-                )
-                .map_err(|e| not_fact(format!("numeric LU failed: {e:?}")))?;
-        }
+        let k_hat = assemble_k_hat(&mass, &damp, &stiff, a0, s * a1, s, n)?;
+        let (lu_sym, lu_num) = factorise(&k_hat)?;
         let msel = t.dim();
         let mut solve_mem = MemBuffer::new(lu_sym.solve_in_place_scratch::<f64>(msel.max(1), Par::Seq));
-
-        // Check the factorisation: solve K_hat z = 1 and measure the backward error.
-        let k_hat_csc = Csc::from_faer(&k_hat);
-        {
-            let mut z = vec![1.0; n];
-            LuRef::new_unchecked(&lu_sym, &lu_num).solve_in_place_with_conj(
-                Conj::No,
-                MatMut::from_column_major_slice_mut(&mut z, n, 1),
-                Par::Seq,
-                MemStack::new(&mut solve_mem),
-            );
-            let mut res = vec![-1.0; n];
-            k_hat_csc.mul_add(&z, &mut res);
-            let rel = norm2(&res) / (n as f64).sqrt().max(1.0);
-            // A backward-stable LU leaves a residual of order n eps ||K_hat|| ||z||; a
-            // relative residual above 1e-6 (ten orders above round-off for the sizes
-            // met here) or a non-finite solution means K_hat is numerically singular.
-            if first_non_finite(&z) || rel.is_nan() || rel > 1e-6 {
-                return Err(not_fact(format!("K_hat is numerically singular (relative residual {rel:e})")));
-            }
-        }
-
-        // A = K_hat^{-1} T^T, S = T A
-        let mut a_mat = vec![0.0; n * msel];
-        for i in 0..msel {
-            for (j, v) in t.row(i) {
-                a_mat[j + i * n] += v;
-            }
-        }
-        if msel > 0 {
-            LuRef::new_unchecked(&lu_sym, &lu_num).solve_in_place_with_conj(
-                Conj::No,
-                MatMut::from_column_major_slice_mut(&mut a_mat, n, msel),
-                Par::Seq,
-                MemStack::new(&mut solve_mem),
-            );
-        }
-        if first_non_finite(&a_mat) {
-            return Err(not_fact("K_hat^{-1} T^T is not finite".into()));
-        }
-        let mut s_mat = vec![0.0; msel * msel];
-        for j in 0..msel {
-            t.apply(&a_mat[j * n..(j + 1) * n], &mut s_mat[j * msel..(j + 1) * msel]);
-        }
+        check_factorisation(&k_hat, &lu_sym, &lu_num, &mut solve_mem)?;
+        let (a_mat, s_mat) = condense(&t, &lu_sym, &lu_num, &mut solve_mem, n)?;
         let mck = Csc3::new(&mass, &damp, &stiff);
         let mm = msel * msel;
         Ok(Integrator {
@@ -751,4 +671,124 @@ impl Integrator {
         self.force_buf = buf;
         result.map(|()| stats)
     }
+}
+
+/// `M`, `C`, `K` in the integrator's own storage, after checking their sizes against
+/// each other and the selection, and that every entry is finite.
+fn checked_matrices(
+    m: &SparseColMat<usize, f64>,
+    c: &SparseColMat<usize, f64>,
+    k: &SparseColMat<usize, f64>,
+    t: &Selection,
+    n: usize,
+) -> Result<(Csc, Csc, Csc), NewmarkError> {
+    check_square("M", m, n)?;
+    check_square("C", c, n)?;
+    check_square("K", k, n)?;
+    check_len("selection columns", n, t.n())?;
+    let (mass, damp, stiff) = (Csc::from_faer(m), Csc::from_faer(c), Csc::from_faer(k));
+    for (name, a) in [("M", &mass), ("C", &damp), ("K", &stiff)] {
+        if !a.all_finite() {
+            return Err(NewmarkError::NonFinite { time: f64::NAN, quantity: name });
+        }
+    }
+    Ok((mass, damp, stiff))
+}
+
+/// `K_hat = cm M + cc C + ck K` (duplicates summed by faer), with the diagonal kept
+/// structurally present so that the symbolic LU sees it.
+fn assemble_k_hat(
+    mass: &Csc,
+    damp: &Csc,
+    stiff: &Csc,
+    cm: f64,
+    cc: f64,
+    ck: f64,
+    n: usize,
+) -> Result<SparseColMat<usize, f64>, NewmarkError> {
+    let mut trip = Vec::new();
+    trip.extend(mass.triplets().map(|(i, j, v)| Triplet::new(i, j, cm * v)));
+    trip.extend(damp.triplets().map(|(i, j, v)| Triplet::new(i, j, cc * v)));
+    trip.extend(stiff.triplets().map(|(i, j, v)| Triplet::new(i, j, ck * v)));
+    trip.extend((0..n).map(|i| Triplet::new(i, i, 0.0)));
+    SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &trip)
+        .map_err(|e| NewmarkError::NotFactorisable { matrix: "K_hat", reason: format!("assembly failed: {e:?}") })
+}
+
+fn not_factorisable(reason: String) -> NewmarkError {
+    NewmarkError::NotFactorisable { matrix: "K_hat", reason }
+}
+
+/// The sparse LU of `K_hat` (fill-reducing COLAMD ordering, sequential).
+fn factorise(k_hat: &SparseColMat<usize, f64>) -> Result<(SymbolicLu<usize>, NumericLu<usize, f64>), NewmarkError> {
+    let lu_sym = factorize_symbolic_lu(k_hat.symbolic(), Default::default())
+        .map_err(|e| not_factorisable(format!("symbolic LU failed: {e:?}")))?;
+    let mut lu_num = NumericLu::new();
+    let mut mem = MemBuffer::new(lu_sym.factorize_numeric_lu_scratch::<f64>(Par::Seq, Default::default()));
+    lu_sym
+        .factorize_numeric_lu(&mut lu_num, k_hat.as_ref(), Par::Seq, MemStack::new(&mut mem), Default::default())
+        .map_err(|e| not_factorisable(format!("numeric LU failed: {e:?}")))?;
+    Ok((lu_sym, lu_num))
+}
+
+/// Checks the factorisation: solves `K_hat z = 1` and measures the backward error.
+fn check_factorisation(
+    k_hat: &SparseColMat<usize, f64>,
+    lu_sym: &SymbolicLu<usize>,
+    lu_num: &NumericLu<usize, f64>,
+    solve_mem: &mut MemBuffer,
+) -> Result<(), NewmarkError> {
+    let n = k_hat.nrows();
+    let k_hat_csc = Csc::from_faer(k_hat);
+    let mut z = vec![1.0; n];
+    LuRef::new_unchecked(lu_sym, lu_num).solve_in_place_with_conj(
+        Conj::No,
+        MatMut::from_column_major_slice_mut(&mut z, n, 1),
+        Par::Seq,
+        MemStack::new(solve_mem),
+    );
+    let mut res = vec![-1.0; n];
+    k_hat_csc.mul_add(&z, &mut res);
+    let rel = norm2(&res) / (n as f64).sqrt().max(1.0);
+    // A backward-stable LU leaves a residual of order n eps ||K_hat|| ||z||; a relative
+    // residual above 1e-6 (ten orders above round-off for the sizes met here) or a
+    // non-finite solution means K_hat is numerically singular.
+    if first_non_finite(&z) || rel.is_nan() || rel > 1e-6 {
+        return Err(not_factorisable(format!("K_hat is numerically singular (relative residual {rel:e})")));
+    }
+    Ok(())
+}
+
+/// The condensation on the selected DOFs: `A = K_hat^{-1} T^T` (`n x m`, column-major)
+/// and `S = T A` (`m x m`).
+fn condense(
+    t: &Selection,
+    lu_sym: &SymbolicLu<usize>,
+    lu_num: &NumericLu<usize, f64>,
+    solve_mem: &mut MemBuffer,
+    n: usize,
+) -> Result<(Vec<f64>, Vec<f64>), NewmarkError> {
+    let msel = t.dim();
+    let mut a_mat = vec![0.0; n * msel];
+    for i in 0..msel {
+        for (j, v) in t.row(i) {
+            a_mat[j + i * n] += v;
+        }
+    }
+    if msel > 0 {
+        LuRef::new_unchecked(lu_sym, lu_num).solve_in_place_with_conj(
+            Conj::No,
+            MatMut::from_column_major_slice_mut(&mut a_mat, n, msel),
+            Par::Seq,
+            MemStack::new(solve_mem),
+        );
+    }
+    if first_non_finite(&a_mat) {
+        return Err(not_factorisable("K_hat^{-1} T^T is not finite".into()));
+    }
+    let mut s_mat = vec![0.0; msel * msel];
+    for j in 0..msel {
+        t.apply(&a_mat[j * n..(j + 1) * n], &mut s_mat[j * msel..(j + 1) * msel]);
+    }
+    Ok((a_mat, s_mat))
 }

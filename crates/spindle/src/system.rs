@@ -521,7 +521,7 @@ impl SpindleSystem {
             }
             // structural part: r -= K_struct x, with K_struct = K_assembled - sum T^T K_B T
             let mats = self.fe.assemble()?;
-            let kx = spmv(&mats.stiffness, &x);
+            let kx = fe_core::sparse::mul_vec(&mats.stiffness, &x);
             let mut kbx = vec![0.0; n];
             for b in 0..nb {
                 let d = self.bearing_delta(b, &x);
@@ -719,19 +719,4 @@ impl SpindleSystem {
 /// fe-core shows the lowest modes converged to < 1e-4 with such a basis).
 pub fn reduced_basis_size(n_modes: usize, n_dof: usize) -> usize {
     (4 * n_modes).max(40).min(n_dof)
-}
-
-/// Sparse matrix-vector product `A x`.
-pub fn spmv(a: &faer::sparse::SparseColMat<usize, f64>, x: &[f64]) -> Vec<f64> {
-    let mut y = vec![0.0; a.nrows()];
-    let cp = a.col_ptr();
-    let ri = a.row_idx();
-    let v = a.val();
-    for j in 0..a.ncols() {
-        let xj = x[j];
-        for k in cp[j]..cp[j + 1] {
-            y[ri[k]] += v[k] * xj;
-        }
-    }
-    y
 }

@@ -30,7 +30,6 @@ use crate::system::{BearingLaw, SpindleSystem};
 
 mod case;
 mod forces;
-mod linear;
 mod output;
 mod prepare;
 

@@ -10,13 +10,13 @@ use fe_core::{Coupling5, Dof, LinearSystem};
 use newmark::{Integrator, NewmarkParams, NewtonOptions, Selection};
 
 use super::case::CaseSpec;
-use super::linear::{add_sparse, harmonic_solve};
 use super::{
     MAX_OUTPUT_VALUES, MAX_STEPS, MIN_DT, MIN_STEPS_PER_DEFECT, MIN_STEPS_PER_PERIOD, RunOptions, UnbalanceLoad,
 };
 use crate::error::{Result, bail, input, solve};
 use crate::model::{Model, Point};
 use crate::system::{BearingLaw, SpindleSystem, StaticState};
+use fe_core::sparse::add as add_sparse;
 
 /// The run's time grid, with the names of the inputs its values came from (for errors).
 pub(super) struct TimeGrid {
@@ -228,7 +228,7 @@ pub(super) fn integrator(
     }
     let lin_s = sys.fe.assemble()?.at_speed(omega, sys.model.spec.centrifugal_softening);
     let n = sys.n_dof();
-    let c = add_sparse(&[(1.0, &lin_s.c), (alpha, &lin_s.m), (beta, &lin_t.k)], n)?;
+    let c = add_sparse(&[(1.0, &lin_s.c), (alpha, &lin_s.m), (beta, &lin_t.k)])?;
     let mut rows = Vec::new();
     for s in &sys.bearings {
         for dof in Dof::ALL {
@@ -267,7 +267,7 @@ pub(super) fn start_state(
     if unb.is_empty() || w_abs == 0.0 {
         return Ok((x0, v0));
     }
-    let c_t = add_sparse(&[(1.0, &lin_t.c), (alpha, &lin_t.m), (beta, &lin_t.k)], n)?;
+    let c_t = add_sparse(&[(1.0, &lin_t.c), (alpha, &lin_t.m), (beta, &lin_t.k)])?;
     let mut pr = vec![0.0; n];
     let mut pi = vec![0.0; n];
     for u in unb {
@@ -278,10 +278,15 @@ pub(super) fn start_state(
         pr[u.dof_z] += s_dir * u.force * s0;
         pi[u.dof_z] += -s_dir * u.force * c0;
     }
-    let (xr, xi) = harmonic_solve(&lin_t.k, &c_t, &lin_t.m, w_abs, &pr, &pi)?;
+    let load: Vec<faer::c64> = pr.iter().zip(&pi).map(|(r, i)| faer::c64::new(*r, *i)).collect();
+    let x = fe_core::analysis::harmonic_response(&lin_t.m, &c_t, &lin_t.k, w_abs, &load)
+        .map_err(|e| solve!("the steady-state unbalance response: {e}"))?;
+    if x.iter().any(|v| !(v.re.is_finite() && v.im.is_finite())) {
+        return Err(solve!("the steady-state unbalance response is not finite"));
+    }
     for i in 0..n {
-        x0[i] += xr[i];
-        v0[i] = -w_abs * xi[i];
+        x0[i] += x[i].re;
+        v0[i] = -w_abs * x[i].im;
     }
     Ok((x0, v0))
 }
