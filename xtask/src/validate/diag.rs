@@ -62,6 +62,135 @@ struct Record {
     line: Option<(Family, f64)>,
 }
 
+/// The rows and figures of one measured record.
+fn record_rows(ctx: &Ctx, r: &Record, rows: &mut Vec<Row>) -> anyhow::Result<()> {
+    let path = ctx.data(&format!("real/{}", r.file));
+    let s = read_signal(&path, &ReadOptions::default())?;
+    let fs = s.fs.ok_or_else(|| anyhow::anyhow!("{}: no sampling rate", r.file))?;
+    let fr = s.shaft_hz.ok_or_else(|| anyhow::anyhow!("{}: no shaft speed", r.file))?;
+    let g = s.geometry.unwrap_or_else(mfpt);
+    let d = identify(&s.samples, fs, &g, fr, &IdentifyOptions::default())?;
+    let evidence = match d
+        .families
+        .iter()
+        .filter(|e| e.present && e.family != Family::Shaft)
+        .max_by(|a, b| a.score.total_cmp(&b.score))
+    {
+        Some(e) => {
+            let n = e.lines.iter().filter(|l| l.significant).count();
+            format!("{:?} score {:.1}, {n} lines", e.family, e.score)
+        }
+        None => "no family present".to_string(),
+    };
+    rows.push(Row::check(
+        format!("MFPT {}: verdict", r.file),
+        format!("{} ({evidence}; band {:.0}-{:.0} Hz, {:?})", d.verdict, d.band.lo_hz, d.band.hi_hz, d.band_source),
+        r.want.to_string(),
+        d.verdict == r.want,
+    ));
+    if let Some((fam, nominal)) = r.line {
+        let l = d.family(fam).map(|e| e.lines[0].found_hz).unwrap_or(f64::NAN);
+        // measured lines sit 0.7-1 % below nominal (slip): 2 % bound (README)
+        rows.push(Row::rel(format!("MFPT {}: fundamental line (Hz) vs kinematic", r.file), l, nominal, 0.02));
+    }
+    if r.want == Verdict::Healthy {
+        false_alarm_row(&s, fs, &g, fr, r, rows)?;
+    }
+    envelope_figures(ctx, r, &d)
+}
+
+/// The false-alarm trap of a healthy record: the 120 Hz line demodulated from the whole
+/// band must not read as an inner-race fault.
+fn false_alarm_row(
+    s: &diag::io::Signal,
+    fs: f64,
+    g: &bearing_kinematics::KinematicGeometry,
+    fr: f64,
+    r: &Record,
+    rows: &mut Vec<Row>,
+) -> anyhow::Result<()> {
+    // the false-alarm trap: the 120 Hz line demodulated from the whole band
+    let opts = IdentifyOptions {
+        band: Some(Band::new(1000.0, 0.5 * fs - 1000.0)),
+        prewhiten: false,
+        ..Default::default()
+    };
+    let d2 = identify(&s.samples, fs, g, fr, &opts)?;
+    let e = d2.family(Family::InnerRace);
+    let l = e.map(|e| e.lines[0].clone());
+    rows.push(Row::check(
+        format!("MFPT {}: line near BPFI without sidebands is not inner race", r.file),
+        match &l {
+            Some(l) => format!(
+                "{} (1xBPFI at {:.2} Hz, snr {:.1}; inner family present: {})",
+                d2.verdict,
+                l.found_hz,
+                l.snr,
+                e.is_some_and(|e| e.present)
+            ),
+            None => d2.verdict.to_string(),
+        },
+        "healthy",
+        d2.verdict == Verdict::Healthy,
+    ));
+    Ok(())
+}
+
+/// The squared-envelope figure of a record (and the kurtogram map of the outer-race one).
+fn envelope_figures(ctx: &Ctx, r: &Record, d: &Diagnosis) -> anyhow::Result<()> {
+    // figure: squared-envelope spectrum up to 500 Hz with the kinematic lines
+    let es = &d.envelope_spectrum;
+    let kmax = es.bin(500.0);
+    let fx: Vec<f64> = (0..=kmax).map(|k| es.frequency(k)).collect();
+    // normalised by the median over the plotted range (pre-whitened records have
+    // no physical unit): the y axis reads directly as a signal-to-floor ratio
+    let mut sorted = es.values[1..=kmax].to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let med = sorted[sorted.len() / 2].max(f64::MIN_POSITIVE);
+    let fy: Vec<f64> = es.values[..=kmax].iter().map(|v| v / med).collect();
+    let ff = d.fault_frequencies;
+    let png = ctx.out_dir.join(format!("diag_{}.png", r.file.replace('.', "_")));
+    line_plot(
+        &png,
+        &Figure {
+            title: &format!(
+                "{}: squared envelope, band {:.0}-{:.0} Hz, verdict {}",
+                r.file, d.band.lo_hz, d.band.hi_hz, d.verdict
+            ),
+            x_label: "frequency (Hz)",
+            y_label: "squared-envelope amplitude / median",
+            series: vec![Series { label: "SES", x: &fx, y: &fy }],
+            markers: vec![
+                (ff.shaft, "fr".into()),
+                (ff.bpfo, "BPFO".into()),
+                (ff.bpfi, "BPFI".into()),
+                (2.0 * ff.bsf, "2BSF".into()),
+            ],
+            log_y: false,
+            // from two bins up: the DC bin is the squared envelope's mean
+            x_range: Some((2.0 * es.df, 500.0)),
+        },
+    )?;
+    if r.file == "mfpt_outer_race_1.f64"
+        && let Some(k) = &d.kurtogram
+    {
+        let rows: Vec<(String, f64, Vec<f64>)> =
+            k.levels.iter().map(|l| (format!("{:.1}", l.level), l.bandwidth_hz, l.kurtosis.clone())).collect();
+        heat_map(
+            &ctx.out_dir.join("diag_kurtogram_mfpt_outer_race_1.png"),
+            &format!(
+                "{}: fast kurtogram (spectral kurtosis), best {:.0}-{:.0} Hz",
+                r.file,
+                k.best.centre_hz - 0.5 * k.best.bandwidth_hz,
+                k.best.centre_hz + 0.5 * k.best.bandwidth_hz
+            ),
+            "frequency (Hz)",
+            &rows,
+        )?;
+    }
+    Ok(())
+}
+
 fn measured(ctx: &Ctx, rows: &mut Vec<Row>) -> anyhow::Result<()> {
     let f = mfpt().frequencies(25.0);
     let recs = [
@@ -83,112 +212,8 @@ fn measured(ctx: &Ctx, rows: &mut Vec<Row>) -> anyhow::Result<()> {
             line: Some((Family::InnerRace, f.bpfi)),
         },
     ];
-    for r in recs {
-        let path = ctx.data(&format!("real/{}", r.file));
-        let s = read_signal(&path, &ReadOptions::default())?;
-        let fs = s.fs.ok_or_else(|| anyhow::anyhow!("{}: no sampling rate", r.file))?;
-        let fr = s.shaft_hz.ok_or_else(|| anyhow::anyhow!("{}: no shaft speed", r.file))?;
-        let g = s.geometry.unwrap_or_else(mfpt);
-        let d = identify(&s.samples, fs, &g, fr, &IdentifyOptions::default())?;
-        let evidence = match d
-            .families
-            .iter()
-            .filter(|e| e.present && e.family != Family::Shaft)
-            .max_by(|a, b| a.score.total_cmp(&b.score))
-        {
-            Some(e) => {
-                let n = e.lines.iter().filter(|l| l.significant).count();
-                format!("{:?} score {:.1}, {n} lines", e.family, e.score)
-            }
-            None => "no family present".to_string(),
-        };
-        rows.push(Row::check(
-            format!("MFPT {}: verdict", r.file),
-            format!("{} ({evidence}; band {:.0}-{:.0} Hz, {:?})", d.verdict, d.band.lo_hz, d.band.hi_hz, d.band_source),
-            r.want.to_string(),
-            d.verdict == r.want,
-        ));
-        if let Some((fam, nominal)) = r.line {
-            let l = d.family(fam).map(|e| e.lines[0].found_hz).unwrap_or(f64::NAN);
-            // measured lines sit 0.7-1 % below nominal (slip): 2 % bound (README)
-            rows.push(Row::rel(format!("MFPT {}: fundamental line (Hz) vs kinematic", r.file), l, nominal, 0.02));
-        }
-        if r.want == Verdict::Healthy {
-            // the false-alarm trap: the 120 Hz line demodulated from the whole band
-            let opts = IdentifyOptions {
-                band: Some(Band::new(1000.0, 0.5 * fs - 1000.0)),
-                prewhiten: false,
-                ..Default::default()
-            };
-            let d2 = identify(&s.samples, fs, &g, fr, &opts)?;
-            let e = d2.family(Family::InnerRace);
-            let l = e.map(|e| e.lines[0].clone());
-            rows.push(Row::check(
-                format!("MFPT {}: line near BPFI without sidebands is not inner race", r.file),
-                match &l {
-                    Some(l) => format!(
-                        "{} (1xBPFI at {:.2} Hz, snr {:.1}; inner family present: {})",
-                        d2.verdict,
-                        l.found_hz,
-                        l.snr,
-                        e.is_some_and(|e| e.present)
-                    ),
-                    None => d2.verdict.to_string(),
-                },
-                "healthy",
-                d2.verdict == Verdict::Healthy,
-            ));
-        }
-        // figure: squared-envelope spectrum up to 500 Hz with the kinematic lines
-        let es = &d.envelope_spectrum;
-        let kmax = es.bin(500.0);
-        let fx: Vec<f64> = (0..=kmax).map(|k| es.frequency(k)).collect();
-        // normalised by the median over the plotted range (pre-whitened records have
-        // no physical unit): the y axis reads directly as a signal-to-floor ratio
-        let mut sorted = es.values[1..=kmax].to_vec();
-        sorted.sort_by(f64::total_cmp);
-        let med = sorted[sorted.len() / 2].max(f64::MIN_POSITIVE);
-        let fy: Vec<f64> = es.values[..=kmax].iter().map(|v| v / med).collect();
-        let ff = d.fault_frequencies;
-        let png = ctx.out_dir.join(format!("diag_{}.png", r.file.replace('.', "_")));
-        line_plot(
-            &png,
-            &Figure {
-                title: &format!(
-                    "{}: squared envelope, band {:.0}-{:.0} Hz, verdict {}",
-                    r.file, d.band.lo_hz, d.band.hi_hz, d.verdict
-                ),
-                x_label: "frequency (Hz)",
-                y_label: "squared-envelope amplitude / median",
-                series: vec![Series { label: "SES", x: &fx, y: &fy }],
-                markers: vec![
-                    (ff.shaft, "fr".into()),
-                    (ff.bpfo, "BPFO".into()),
-                    (ff.bpfi, "BPFI".into()),
-                    (2.0 * ff.bsf, "2BSF".into()),
-                ],
-                log_y: false,
-                // from two bins up: the DC bin is the squared envelope's mean
-                x_range: Some((2.0 * es.df, 500.0)),
-            },
-        )?;
-        if r.file == "mfpt_outer_race_1.f64"
-            && let Some(k) = &d.kurtogram
-        {
-            let rows: Vec<(String, f64, Vec<f64>)> =
-                k.levels.iter().map(|l| (format!("{:.1}", l.level), l.bandwidth_hz, l.kurtosis.clone())).collect();
-            heat_map(
-                &ctx.out_dir.join("diag_kurtogram_mfpt_outer_race_1.png"),
-                &format!(
-                    "{}: fast kurtogram (spectral kurtosis), best {:.0}-{:.0} Hz",
-                    r.file,
-                    k.best.centre_hz - 0.5 * k.best.bandwidth_hz,
-                    k.best.centre_hz + 0.5 * k.best.bandwidth_hz
-                ),
-                "frequency (Hz)",
-                &rows,
-            )?;
-        }
+    for r in &recs {
+        record_rows(ctx, r, rows)?;
     }
     // readers reject a truncated copy
     let src = std::fs::read(ctx.data("real/mfpt_outer_race_1.f64"))?;

@@ -261,6 +261,11 @@ fn rotor_rows(rows: &mut Vec<Row>) -> anyhow::Result<()> {
             if forward { ff > 0.999 } else { ff < 0.001 },
         ));
     }
+    disk_rotor_rows(rows)
+}
+
+/// The two-disk rotor: whirl splitting with speed, reduced against full complex modes.
+fn disk_rotor_rows(rows: &mut Vec<Row>) -> anyhow::Result<()> {
     // Friswell-style two-disk rotor: forward frequencies rise, backward fall with speed
     let m = disk_rotor(6)?;
     let s = m.assemble()?;
