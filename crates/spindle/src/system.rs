@@ -443,8 +443,8 @@ impl SpindleSystem {
         out: &mut BearingOutput,
     ) -> Result<()> {
         let slot = &self.bearings[b];
-        match &slot.law {
-            BearingLaw::Linear(c) => {
+        match (&slot.law, self.states[b].as_mut()) {
+            (BearingLaw::Linear(c), _) => {
                 let mut d = *delta;
                 d[0] -= slot.direction * slot.offset;
                 for i in 0..5 {
@@ -453,11 +453,11 @@ impl SpindleSystem {
                 out.stiffness = c.stiffness;
                 Ok(())
             }
-            BearingLaw::Jones(brg) => {
-                let st = self.states[b].as_mut().expect("Jones bearings have a state");
-                brg.evaluate(delta, op, defects, st, out)
-                    .map_err(|e| Error::Bearing { name: slot.name.clone(), source: e })
-            }
+            (BearingLaw::Jones(brg), Some(st)) => brg
+                .evaluate(delta, op, defects, st, out)
+                .map_err(|e| Error::Bearing { name: slot.name.clone(), source: e }),
+            // build() gives every Jones bearing its state
+            (BearingLaw::Jones(_), None) => Err(solve!("bearing `{}`: no solver state", slot.name)),
         }
     }
 

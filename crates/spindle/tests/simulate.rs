@@ -96,6 +96,15 @@ fn linear_spindle_starts_in_steady_state() {
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     assert_eq!(json["steps"], 6001);
+    // round trip write_outputs -> diag's readers: column 1 of the NPY table and the
+    // CSV column of the same name give back the displacement, the NPY bit for bit
+    // (float64 written and read), the CSV to its printed precision (`{:e}` prints the
+    // shortest representation that reads back exactly)
+    use diag::io::{ReadOptions, read_signal};
+    let npy = read_signal(&dir.join("signals.npy"), &ReadOptions { var: Some("1".into()) }).unwrap();
+    assert_eq!(npy.samples, y);
+    let csv = read_signal(&dir.join("signals.csv"), &ReadOptions { var: Some("shaft@0.0:y:disp".into()) }).unwrap();
+    assert_eq!(csv.samples, y);
     std::fs::remove_dir_all(&dir).ok();
 }
 
