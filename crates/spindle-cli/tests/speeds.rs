@@ -11,8 +11,14 @@ fn model(name: &str) -> PathBuf {
 }
 
 fn modal(name: &str, rpm: f64) -> ModalReport {
-    let args =
-        Args { model: spindle_cli::cli::common::ModelArgs::new(model(name)), speed: Some(rpm), modes: 6, json: false };
+    let args = Args {
+        model: spindle_cli::cli::common::ModelArgs::new(model(name)),
+        speed: Some(rpm),
+        modes: 6,
+        json: false,
+        shapes: false,
+        plot: None,
+    };
     report(&args).unwrap_or_else(|e| panic!("{name} at {rpm} rpm: {e:#}"))
 }
 

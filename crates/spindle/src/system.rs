@@ -720,3 +720,80 @@ impl SpindleSystem {
 pub fn reduced_basis_size(n_modes: usize, n_dof: usize) -> usize {
     (4 * n_modes).max(40).min(n_dof)
 }
+
+/// A mode shape (or any DOF vector) along one beam: the five displacements at every
+/// node, in the units of the vector (m and rad for a displacement).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct BeamShape {
+    /// Beam name.
+    pub beam: String,
+    /// Node positions (m).
+    pub x: Vec<f64>,
+    /// Axial displacement.
+    pub ux: Vec<f64>,
+    /// Radial displacement along y.
+    pub uy: Vec<f64>,
+    /// Radial displacement along z.
+    pub uz: Vec<f64>,
+    /// Rotation about y.
+    pub ry: Vec<f64>,
+    /// Rotation about z.
+    pub rz: Vec<f64>,
+}
+
+/// What a mode mostly moves, from the share of its translations (mass-weighted by node,
+/// lumped: the squares of the nodal translations): `axial` when the axial translations
+/// carry more than half, else `lateral`; `tilt` when the rotations dominate so much
+/// that the translations are below 1e-3 of the largest rotation times a metre (a mode of
+/// a rigid disk rocking on its springs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ModeKind {
+    /// Mostly radial translation (bending).
+    Lateral,
+    /// Mostly axial translation.
+    Axial,
+    /// Mostly rotation (rocking) with little translation.
+    Tilt,
+}
+
+impl SpindleSystem {
+    /// The vector `v` (one value per free DOF; fixed DOFs read 0) along every beam.
+    pub fn shape_along_beams(&self, v: &[f64]) -> Vec<BeamShape> {
+        let at = |n: usize, d: Dof| self.fe.dof_index(n, d).and_then(|i| v.get(i).copied()).unwrap_or(0.0);
+        (self.meshes.iter().enumerate())
+            .map(|(b, mesh)| {
+                let nodes: Vec<usize> = (0..mesh.x.len()).map(|k| self.first_node[b] + k).collect();
+                let col = |d: Dof| nodes.iter().map(|&n| at(n, d)).collect::<Vec<f64>>();
+                BeamShape {
+                    beam: self.model.beam_name(b).to_string(),
+                    x: mesh.x.clone(),
+                    ux: col(Dof::Ux),
+                    uy: col(Dof::Uy),
+                    uz: col(Dof::Uz),
+                    ry: col(Dof::RotY),
+                    rz: col(Dof::RotZ),
+                }
+            })
+            .collect()
+    }
+
+    /// The kind of a mode shape `v` (see [`ModeKind`]).
+    pub fn mode_kind(&self, v: &[f64]) -> ModeKind {
+        let (mut axial, mut radial, mut rot) = (0.0, 0.0, 0.0f64);
+        for n in 0..self.fe.n_nodes() {
+            let g = |d: Dof| self.fe.dof_index(n, d).and_then(|i| v.get(i).copied()).unwrap_or(0.0);
+            axial += g(Dof::Ux).powi(2);
+            radial += g(Dof::Uy).powi(2) + g(Dof::Uz).powi(2);
+            rot = rot.max(g(Dof::RotY).abs()).max(g(Dof::RotZ).abs());
+        }
+        let trans = (axial + radial).sqrt();
+        if trans < 1e-3 * rot {
+            ModeKind::Tilt
+        } else if axial > 0.5 * (axial + radial) {
+            ModeKind::Axial
+        } else {
+            ModeKind::Lateral
+        }
+    }
+}

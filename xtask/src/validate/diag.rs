@@ -110,11 +110,8 @@ fn false_alarm_row(
     rows: &mut Vec<Row>,
 ) -> anyhow::Result<()> {
     // the false-alarm trap: the 120 Hz line demodulated from the whole band
-    let opts = IdentifyOptions {
-        band: Some(Band::new(1000.0, 0.5 * fs - 1000.0)),
-        prewhiten: false,
-        ..Default::default()
-    };
+    let opts =
+        IdentifyOptions { band: Some(Band::new(1000.0, 0.5 * fs - 1000.0)), prewhiten: false, ..Default::default() };
     let d2 = identify(&s.samples, fs, g, fr, &opts)?;
     let e = d2.family(Family::InnerRace);
     let l = e.map(|e| e.lines[0].clone());

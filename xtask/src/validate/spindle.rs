@@ -49,6 +49,8 @@ fn linear_rows(ctx: &Ctx) -> Result<(Vec<Row>, cli::frf::FrfReport)> {
         speed: Some(0.0),
         modes: 16,
         json: true,
+        shapes: false,
+        plot: None,
     })?;
     // The planar independent model has the lateral modes only; at 0 rpm the 3D model has
     // each lateral mode twice (y and z planes) plus axial modes. Match each independent
@@ -231,9 +233,19 @@ fn fig_frf(ctx: &Ctx, frf: &cli::frf::FrfReport) -> Result<()> {
     )?)
 }
 
-/// Figures of the Jones reference spindle: the nose FRF at 1000 rpm (magnitude and
-/// phase) and the Campbell diagram with the 1x line and its crossings.
+/// Figures of the Jones reference spindle: the first mode shapes and the nose FRF at
+/// 1000 rpm (magnitude and phase), the Campbell diagram with the 1x line and its
+/// crossings.
 fn jones_figures(ctx: &Ctx) -> Result<()> {
+    let modes = cli::modal::report(&cli::modal::Args {
+        model: cli::common::ModelArgs::new(ctx.data("spindles/reference.toml")),
+        speed: Some(1000.0),
+        modes: 10,
+        json: true,
+        shapes: true,
+        plot: None,
+    })?;
+    cli::modal::plot(&modes, &ctx.out_dir.join("spindle_mode_shapes_jones.png"))?;
     let mut a = frf_args(ctx, "spindles/reference.toml");
     a.speed = Some(1000.0);
     let frf = cli::frf::report(&a)?;

@@ -87,7 +87,8 @@ pub fn report(args: &Args) -> Result<CampbellReport> {
         let cm = sys.complex_modes(omega, args.modes)?;
         r.frequencies_hz.push(cm.frequencies_hz.clone());
         r.damping_ratios.push(cm.damping_ratios.clone());
-        r.whirl.push(cm.whirl.iter().map(|w| super::common::whirl_name(w).to_string()).collect());
+        let spin = spec.spec.spin_direction.sign();
+        r.whirl.push(cm.whirl.iter().map(|w| super::common::whirl_relative(w, spin, rpm).to_string()).collect());
     }
     Ok(r)
 }
@@ -101,6 +102,16 @@ pub fn run(args: Args) -> Result<()> {
         o.flush()?;
         return Ok(());
     }
+    writeln!(
+        o,
+        "{} ({} modes per speed, sorted by frequency)",
+        r.model,
+        r.frequencies_hz.first().map_or(0, |f| f.len())
+    )?;
+    writeln!(
+        o,
+        "speed: damped frequency (Hz) and whirl relative to the spin: F forward, B backward, M mixed, N none (0 rpm)"
+    )?;
     for (i, rpm) in r.speeds_rpm.iter().enumerate() {
         let cells: Vec<String> = r.frequencies_hz[i]
             .iter()

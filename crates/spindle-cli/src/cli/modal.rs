@@ -6,7 +6,7 @@ use anyhow::Result;
 use serde::Serialize;
 
 use super::common::speed_of;
-use spindle_dynamics::system::SpindleSystem;
+use spindle_dynamics::system::{BeamShape, ModeKind, SpindleSystem};
 
 /// Arguments of `spindle modal`.
 #[derive(clap::Args)]
@@ -23,6 +23,13 @@ pub struct Args {
     /// JSON output.
     #[arg(long)]
     pub json: bool,
+    /// Add each undamped mode's shape along every beam (x, ux, uy, uz, ry, rz) to the
+    /// table and the JSON.
+    #[arg(long)]
+    pub shapes: bool,
+    /// Draw the first mode shapes along the rotating beams into this PNG file.
+    #[arg(long)]
+    pub plot: Option<std::path::PathBuf>,
 }
 
 /// The JSON document of `spindle modal`.
@@ -36,10 +43,20 @@ pub struct ModalReport {
     pub frequencies_hz: Vec<f64>,
     /// Modal damping ratios (-).
     pub damping_ratios: Vec<f64>,
-    /// Whirl direction of each mode: "forward", "backward" or "mixed".
+    /// Whirl of each mode relative to the spin direction: "forward" (with the spin),
+    /// "backward", "mixed" (no dominant sense, e.g. an axial mode), or "none" at 0 rpm.
     pub whirl: Vec<String>,
+    /// What each damped mode mostly moves: "lateral", "axial" or "tilt".
+    pub kinds: Vec<ModeKind>,
     /// Undamped natural frequencies (Hz) of the non-rotating system, same bearing state.
     pub undamped_frequencies_hz: Vec<f64>,
+    /// What each undamped mode mostly moves.
+    pub undamped_kinds: Vec<ModeKind>,
+    /// With `--shapes`: each undamped mode along every beam, scaled so that its largest
+    /// translation is 1 (dimensionless; rotations in rad per unit of that translation,
+    /// per metre).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub shapes: Vec<Vec<BeamShape>>,
     /// Number of free DOFs.
     pub n_dof: usize,
     /// Bearing states at the static preloaded equilibrium (Jones bearings only).
@@ -89,21 +106,113 @@ pub fn report(args: &Args) -> Result<ModalReport> {
     };
     let cm = sys.complex_modes(omega, args.modes)?;
     let rm = sys.natural_modes(omega, args.modes)?;
+    let n = sys.n_dof();
+    let real_col = |k: usize| -> Vec<f64> { (0..n).map(|i| rm.shapes[(i, k)]).collect() };
+    let kinds = (0..cm.frequencies_hz.len())
+        .map(|k| sys.mode_kind(&(0..n).map(|i| cm.shapes[(i, k)].norm()).collect::<Vec<f64>>()))
+        .collect();
+    let undamped_kinds = (0..rm.frequencies_hz.len()).map(|k| sys.mode_kind(&real_col(k))).collect();
+    let shapes = if args.shapes || args.plot.is_some() {
+        (0..rm.frequencies_hz.len()).map(|k| normalised(sys.shape_along_beams(&real_col(k)))).collect()
+    } else {
+        Vec::new()
+    };
+    let spin = spec.spec.spin_direction.sign();
     Ok(ModalReport {
         model: args.model.model.display().to_string(),
         speed_rpm: rpm,
         frequencies_hz: cm.frequencies_hz.clone(),
         damping_ratios: cm.damping_ratios.clone(),
-        whirl: cm.whirl.iter().map(|w| super::common::whirl_name(w).to_string()).collect(),
+        whirl: cm.whirl.iter().map(|w| super::common::whirl_relative(w, spin, rpm).to_string()).collect(),
+        kinds,
         undamped_frequencies_hz: rm.frequencies_hz.clone(),
-        n_dof: sys.n_dof(),
+        undamped_kinds,
+        shapes,
+        n_dof: n,
         bearings,
     })
+}
+
+/// A shape scaled so that its largest translation over all beams is 1 and its sign
+/// makes that translation positive.
+fn normalised(mut b: Vec<BeamShape>) -> Vec<BeamShape> {
+    let mut peak = 0.0f64;
+    for s in &b {
+        for v in s.ux.iter().chain(&s.uy).chain(&s.uz) {
+            if v.abs() > peak.abs() {
+                peak = *v;
+            }
+        }
+    }
+    if peak != 0.0 {
+        for s in &mut b {
+            for c in [&mut s.ux, &mut s.uy, &mut s.uz, &mut s.ry, &mut s.rz] {
+                c.iter_mut().for_each(|v| *v /= peak);
+            }
+        }
+    }
+    b
+}
+
+/// Draws the first (up to five distinct) undamped mode shapes along the shaft: the
+/// dominant translation (uy, uz or ux, whichever moves most) against x, each scaled to
+/// a largest value of 1 on the shaft. Of a pair of equal frequencies (the y and z
+/// planes of a lateral mode) one is drawn, marked "pair".
+pub fn plot(r: &ModalReport, path: &std::path::Path) -> Result<()> {
+    let mut curves: Vec<(String, Vec<f64>, Vec<f64>)> = Vec::new();
+    let f_of = |k: usize| r.undamped_frequencies_hz.get(k).copied().unwrap_or(f64::NAN);
+    for (k, shape) in r.shapes.iter().enumerate() {
+        // 1e-4: the two planes of a lateral mode agree to round-off in an isotropic
+        // model; distinct modes of a spindle are percent apart
+        if k > 0 && (f_of(k) - f_of(k - 1)).abs() <= 1e-4 * f_of(k) || curves.len() == 5 {
+            continue;
+        }
+        let pair = (f_of(k + 1) - f_of(k)).abs() <= 1e-4 * f_of(k);
+        let (mut x, mut y) = (Vec::new(), Vec::new());
+        // the component with the largest excursion over all beams
+        let amp =
+            |f: fn(&BeamShape) -> &Vec<f64>| shape.iter().flat_map(|b| f(b).iter()).fold(0.0f64, |a, v| a.max(v.abs()));
+        let comps: [(fn(&BeamShape) -> &Vec<f64>, &str); 3] = [(|b| &b.uy, "uy"), (|b| &b.uz, "uz"), (|b| &b.ux, "ux")];
+        let (pick, name) = comps.iter().copied().max_by(|a, b| amp(a.0).total_cmp(&amp(b.0))).unwrap_or(comps[0]);
+        for b in shape.iter().filter(|b| b.beam == "shaft" || shape.len() == 1) {
+            x.extend(b.x.iter().map(|v| v * 1e3));
+            y.extend(pick(b).iter().copied());
+        }
+        let peak = y.iter().fold(0.0f64, |a, v| if v.abs() > a.abs() { *v } else { a });
+        if peak != 0.0 {
+            y.iter_mut().for_each(|v| *v /= peak);
+        }
+        let f = f_of(k);
+        let kind = r.undamped_kinds.get(k).map_or("", |k| match k {
+            ModeKind::Lateral => "lateral",
+            ModeKind::Axial => "axial",
+            ModeKind::Tilt => "tilt",
+        });
+        let pair = if pair { ", pair" } else { "" };
+        curves.push((format!("mode {}: {f:.1} Hz, {kind} ({name}{pair})", k + 1), x, y));
+    }
+    let title = format!("Undamped mode shapes along the shaft, {} at {} rpm bearing state", r.model, r.speed_rpm);
+    spindle_plot::line_plot(
+        path,
+        &spindle_plot::Figure {
+            title: &title,
+            x_label: "x along the shaft (mm)",
+            y_label: "displacement (normalised)",
+            series: curves.iter().map(|(l, x, y)| spindle_plot::Series { label: l, x, y }).collect(),
+            markers: Vec::new(),
+            log_y: false,
+            x_range: None,
+        },
+    )?;
+    Ok(())
 }
 
 /// Runs `spindle modal`.
 pub fn run(args: Args) -> Result<()> {
     let r = report(&args)?;
+    if let Some(p) = &args.plot {
+        plot(&r, p)?;
+    }
     let mut o = super::common::stdout();
     if args.json {
         writeln!(o, "{}", serde_json::to_string_pretty(&r)?)?;
@@ -118,18 +227,53 @@ pub fn run(args: Args) -> Result<()> {
             b.name, b.r#type, b.force[0], b.k_radial_n_per_m, b.k_axial_n_per_m
         )?;
     }
-    writeln!(o, "{:>4} {:>12} {:>10} {:>9} {:>14}", "mode", "f (Hz)", "zeta", "whirl", "f0 (Hz, undamped)")?;
+    writeln!(
+        o,
+        "{:>4} {:>12} {:>10} {:>9} {:>8} {:>18} {:>8}",
+        "mode", "f (Hz)", "zeta", "whirl", "kind", "f0 (Hz, undamped)", "kind0"
+    )?;
+    let name = |k: Option<&ModeKind>| match k {
+        Some(ModeKind::Lateral) => "lateral",
+        Some(ModeKind::Axial) => "axial",
+        Some(ModeKind::Tilt) => "tilt",
+        None => "-",
+    };
     for i in 0..r.frequencies_hz.len() {
         let f0 = r.undamped_frequencies_hz.get(i).copied().unwrap_or(f64::NAN);
         writeln!(
             o,
-            "{:>4} {:>12.2} {:>10.4} {:>9} {:>14.2}",
+            "{:>4} {:>12.2} {:>10.4} {:>9} {:>8} {:>18.2} {:>8}",
             i + 1,
             r.frequencies_hz[i],
             r.damping_ratios[i],
             r.whirl[i],
-            f0
+            name(r.kinds.get(i)),
+            f0,
+            name(r.undamped_kinds.get(i))
         )?;
+    }
+    writeln!(o, "whirl relative to the spin: forward = with it, backward = against it; none at 0 rpm")?;
+    for (k, shape) in r.shapes.iter().enumerate().filter(|_| args.shapes) {
+        writeln!(
+            o,
+            "mode {} shape (undamped, {:.2} Hz; largest translation = 1):",
+            k + 1,
+            r.undamped_frequencies_hz[k]
+        )?;
+        for b in shape {
+            writeln!(
+                o,
+                "  {:<10} {:>9} {:>9} {:>9} {:>9} {:>11} {:>11}",
+                b.beam, "x (m)", "ux", "uy", "uz", "ry (1/m)", "rz (1/m)"
+            )?;
+            for j in 0..b.x.len() {
+                writeln!(
+                    o,
+                    "  {:<10} {:>9.4} {:>9.4} {:>9.4} {:>9.4} {:>11.4} {:>11.4}",
+                    "", b.x[j], b.ux[j], b.uy[j], b.uz[j], b.ry[j], b.rz[j]
+                )?;
+            }
+        }
     }
     o.flush()?;
     Ok(())
