@@ -62,7 +62,10 @@
 //!   projection `cos phi` of the impact on the sensor axis makes the squared envelope
 //!   go as `cos^2 phi`, at `2 fr`; the paper's `fi +- 2fr`);
 //! - ball: a significant `k 2BSF` (k = 1 or 2) with at least one significant `+-FTF`
-//!   sideband of that harmonic.
+//!   sideband of that harmonic;
+//! - a second defect: beside a family that is present by the rules above, an inner-race
+//!   or ball family whose carriers `1x, 2x, 3x` are all significant (its sidebands are
+//!   the first evidence a short or slipping record loses).
 //!
 //! The score of a family is the sum of the weights of its significant lines (decades
 //! of significance); the verdict is the present family of highest score, `healthy` if
@@ -536,6 +539,36 @@ fn structure_present(ev: &FamilyEvidence) -> bool {
     }
 }
 
+/// A second defect beside an established one: an inner-race or ball family whose
+/// sidebands are not found but whose carrier comb `1x, 2x, 3x` is significant is present
+/// when another fault family already is. A lone line, or a lone comb on an otherwise
+/// healthy record (an electrical line and its harmonics), stays not present: the comb
+/// rule needs the bearing to be shown faulty by the full structure of another family.
+/// On a short record the sidebands of a second defect are the first evidence to go
+/// (within two bins of another family's lines, or smeared by cage slip), its carrier
+/// comb the last. The secondary-ratio rule ([`secondary_families`]) still applies.
+fn second_defect_combs(families: &mut [FamilyEvidence], notes: &mut Vec<String>) {
+    let established = families[..3].iter().any(|e| e.present);
+    if !established {
+        return;
+    }
+    for e in families[..3].iter_mut().filter(|e| e.resolved && !e.present) {
+        let carrier = match e.family {
+            Family::InnerRace => "BPFI",
+            Family::Ball => "2BSF",
+            _ => continue,
+        };
+        let comb = (1..=3).all(|h| e.lines.iter().any(|l| l.significant && l.label == format!("{h}x{carrier}")));
+        if comb {
+            e.present = true;
+            notes.push(format!(
+                "{:?} family present by its carrier comb 1-3x {carrier} beside another fault family (its sidebands are not found)",
+                e.family
+            ));
+        }
+    }
+}
+
 /// Largest amplitude of a family's significant carriers (0 if none).
 fn carrier_level(e: &FamilyEvidence) -> f64 {
     let name = match e.family {
@@ -675,6 +708,7 @@ fn evaluate(
         })
         .collect();
     let mut families = families;
+    second_defect_combs(&mut families, &mut notes);
     secondary_families(&mut families, opts.secondary_ratio, &mut notes);
     let mut verdict = if resolved { Verdict::Healthy } else { Verdict::Inconclusive };
     let mut score = 0.0;

@@ -160,3 +160,23 @@ fn a_band_too_narrow_for_the_lines_is_refused() {
     let e = identify(&x, FS, &mfpt(), FR, &opts).unwrap_err().to_string();
     assert!(e.contains("`band`") && e.contains("needed"), "{e}");
 }
+
+/// A second defect shown only by its carrier comb: an unmodulated impulse train at BPFI
+/// (no shaft-rate sidebands) is not an inner-race fault on its own, but beside an
+/// established outer-race fault on the same bearing its comb 1-3x BPFI is reported.
+#[test]
+fn a_carrier_comb_counts_only_beside_an_established_fault() {
+    let f = mfpt().frequencies(FR);
+    let inner_only = ImpulseTrain { noise_std: 0.2, ..base(f.bpfi * SLIP, 3) };
+    let d = identify(&impulse_train(&inner_only), FS, &mfpt(), FR, &IdentifyOptions::default()).unwrap();
+    assert!(!d.has(Family::InnerRace), "a lone comb is not an inner-race fault: {:?}", d.verdict);
+    // the two trains ring the same resonance; the inner one at 0.6 of the outer's
+    // amplitude (above the 0.2 secondary ratio in squared-envelope terms: 0.36)
+    let outer = impulse_train(&ImpulseTrain { noise_std: 0.2, ..base(f.bpfo * SLIP, 4) });
+    let inner = impulse_train(&ImpulseTrain { noise_std: 0.0, amplitude: 0.6, ..base(f.bpfi * SLIP, 5) });
+    let x: Vec<f64> = outer.iter().zip(&inner).map(|(a, b)| a + b).collect();
+    let d = identify(&x, FS, &mfpt(), FR, &IdentifyOptions::default()).unwrap();
+    assert_eq!(d.verdict, Verdict::OuterRace);
+    assert!(d.has(Family::InnerRace), "comb beside the outer-race fault: {:?}", d.notes);
+    assert!(!d.has(Family::Ball));
+}

@@ -179,21 +179,34 @@ where
                 })
                 .map(|(x, y)| (*x, *y))
                 .collect();
-        // a dense trace (more points than pixels) is drawn as its per-pixel-column
-        // extremes, with a thin line: continuous, and every peak kept
-        // (only a trace, x increasing; an orbit is drawn point by point)
-        let dense = pts.len() > 1800 && pts.windows(2).all(|p| p[0].0 <= p[1].0);
-        let pts = if dense { min_max_decimate(&pts, 900) } else { pts };
-        let width = if dense { 1 } else { 2 };
-        chart
-            .draw_series(LineSeries::new(pts, color.stroke_width(width)))
-            .map_err(|e| anyhow!("{e:?}"))?
-            .label(s.label)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+        // A dense trace (about a point per pixel column or more, x increasing) is drawn
+        // as one vertical segment per pixel column, from its minimum to its maximum,
+        // each extended to meet its neighbours: continuous, every peak kept, and only
+        // exactly vertical segments, which plotters rasterises without the overshoot it
+        // gives steep slanted ones (spikes past the data). An orbit (x not monotone) or
+        // a sparse curve is drawn as a polyline.
+        let dense = pts.len() > 900 && pts.windows(2).all(|p| p[0].0 <= p[1].0);
+        if dense {
+            let cols = pixel_columns(&pts, 900);
+            chart
+                .draw_series(
+                    cols.into_iter().map(|(x, lo, hi)| PathElement::new(vec![(x, lo), (x, hi)], color.stroke_width(1))),
+                )
+                .map_err(|e| anyhow!("{e:?}"))?
+                .label(s.label)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+        } else {
+            chart
+                .draw_series(LineSeries::new(pts, color.stroke_width(2)))
+                .map_err(|e| anyhow!("{e:?}"))?
+                .label(s.label)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+        }
     }
     if fig.series.len() > 1 {
         chart
             .configure_series_labels()
+            .position(legend_position(fig, ylo, yhi))
             .background_style(WHITE.mix(0.8))
             .border_style(BLACK)
             .label_font(("sans-serif", 14))
@@ -297,6 +310,75 @@ fn tick_format(lo: f64, hi: f64) -> impl Fn(&f64) -> String {
 
 /// The points of `pts` (sorted by x) reduced to the first, smallest, largest and last of
 /// each of `columns` equal x-intervals, in x order.
+/// The legend's place: the corner (or side middle) whose box holds the fewest data
+/// points. The box is about 30 % of the width and 4 % of the height per entry.
+fn legend_position(fig: &Figure, ylo: f64, yhi: f64) -> SeriesLabelPosition {
+    let xs = fig.series.iter().flat_map(|s| s.x.iter().copied()).filter(|x| x.is_finite());
+    let (x0, x1) =
+        fig.x_range.unwrap_or_else(|| xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x))));
+    let ty = |y: f64| {
+        if fig.log_y {
+            (y.max(f64::MIN_POSITIVE).ln() - ylo.ln()) / (yhi.ln() - ylo.ln())
+        } else {
+            (y - ylo) / (yhi - ylo)
+        }
+    };
+    let h = (0.04 * fig.series.len() as f64 + 0.03).min(0.9);
+    // (position, x from, x to, y from, y to) in axes fractions
+    let boxes = [
+        (SeriesLabelPosition::UpperRight, 0.7, 1.0, 1.0 - h, 1.0),
+        (SeriesLabelPosition::UpperLeft, 0.0, 0.3, 1.0 - h, 1.0),
+        (SeriesLabelPosition::LowerRight, 0.7, 1.0, 0.0, h),
+        (SeriesLabelPosition::LowerLeft, 0.0, 0.3, 0.0, h),
+        (SeriesLabelPosition::MiddleRight, 0.7, 1.0, 0.5 - h / 2.0, 0.5 + h / 2.0),
+        (SeriesLabelPosition::MiddleLeft, 0.0, 0.3, 0.5 - h / 2.0, 0.5 + h / 2.0),
+    ];
+    let mut best = (usize::MAX, SeriesLabelPosition::UpperRight);
+    for (pos, bx0, bx1, by0, by1) in boxes {
+        let n = fig
+            .series
+            .iter()
+            .flat_map(|s| s.x.iter().zip(s.y))
+            .filter(|(x, y)| {
+                let (u, v) = ((**x - x0) / (x1 - x0), ty(**y));
+                u >= bx0 && u <= bx1 && v >= by0 && v <= by1
+            })
+            .count();
+        if n < best.0 {
+            best = (n, pos);
+        }
+    }
+    best.1
+}
+
+/// The trace `pts` (x increasing) as `columns` pixel columns: `(x, lo, hi)` with the
+/// column's extremes, each range extended to the previous column's last value so that
+/// consecutive segments join.
+fn pixel_columns(pts: &[(f64, f64)], columns: usize) -> Vec<(f64, f64, f64)> {
+    let dec = min_max_decimate(pts, columns);
+    let (x0, x1) = (pts[0].0, pts[pts.len() - 1].0);
+    let w = (x1 - x0) / columns as f64;
+    let col = |x: f64| if w > 0.0 { ((x - x0) / w).floor().min(columns as f64 - 1.0) } else { 0.0 };
+    let mut out: Vec<(f64, f64, f64)> = Vec::with_capacity(columns);
+    let mut last: Option<(f64, f64)> = None; // (column, last y)
+    for &(x, y) in &dec {
+        let c = col(x);
+        match out.last_mut() {
+            Some(o) if last.is_some_and(|(lc, _)| lc == c) => {
+                o.1 = o.1.min(y);
+                o.2 = o.2.max(y);
+            }
+            _ => {
+                let xc = x0 + (c + 0.5) * w;
+                let prev = last.map_or(y, |(_, ly)| ly);
+                out.push((if w > 0.0 { xc } else { x }, y.min(prev), y.max(prev)));
+            }
+        }
+        last = Some((c, y));
+    }
+    out
+}
+
 fn min_max_decimate(pts: &[(f64, f64)], columns: usize) -> Vec<(f64, f64)> {
     let (x0, x1) = (pts[0].0, pts[pts.len() - 1].0);
     let w = (x1 - x0) / columns as f64;
@@ -367,6 +449,33 @@ mod tests {
         assert_eq!(max(&d), max(&pts));
         assert_eq!(d[0], pts[0]);
         assert_eq!(*d.last().unwrap(), *pts.last().unwrap());
+    }
+
+    #[test]
+    fn pixel_columns_join_and_keep_the_extremes() {
+        // a flat trace with one-sample spikes up and down: every spike is kept and the
+        // drawn range never leaves [min, max] of the data (no overshoot)
+        let pts: Vec<(f64, f64)> = (0..5000)
+            .map(|i| {
+                (
+                    i as f64,
+                    if i % 97 == 0 {
+                        5.0
+                    } else if i % 89 == 0 {
+                        -3.0
+                    } else {
+                        0.1
+                    },
+                )
+            })
+            .collect();
+        let c = pixel_columns(&pts, 300);
+        assert!(c.len() <= 300);
+        assert!(c.iter().all(|&(_, lo, hi)| lo >= -3.0 && hi <= 5.0 && lo <= hi));
+        assert_eq!(c.iter().map(|p| p.2).fold(f64::MIN, f64::max), 5.0);
+        assert_eq!(c.iter().map(|p| p.1).fold(f64::MAX, f64::min), -3.0);
+        // consecutive columns overlap: a continuous trace
+        assert!(c.windows(2).all(|w| w[1].1 <= w[0].2 && w[1].2 >= w[0].1), "columns do not join");
     }
 
     #[test]

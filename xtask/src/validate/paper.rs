@@ -135,18 +135,6 @@ fn diagnosis_ok(d: &diag::Diagnosis, expected: &[Verdict]) -> bool {
     verdict_ok && families_ok
 }
 
-/// The verdict is one of `expected` and no fault family outside the case is present.
-fn diagnosis_ok_one_of(d: &diag::Diagnosis, expected: &[Verdict]) -> bool {
-    let outside = [
-        (Family::OuterRace, Verdict::OuterRace),
-        (Family::InnerRace, Verdict::InnerRace),
-        (Family::Ball, Verdict::Ball),
-    ]
-    .iter()
-    .any(|(f, v)| !expected.contains(v) && d.family(*f).is_some_and(|e| e.present));
-    expected.contains(&d.verdict) && !outside
-}
-
 /// Times (s) at which `k` drops: it falls below `median - 0.25 (median - min)` after
 /// having recovered above `median - 0.1 (median - min)` (hysteresis, so that the jagged
 /// bottom of one drop is not counted twice). One per ball crossing a defect; the
@@ -283,12 +271,10 @@ fn diagnosis_rows(
     for &dur in DIAGNOSIS_DURATIONS.iter().filter(|&&d| d <= s.duration + 0.5 / fs) {
         let n = ((dur * fs).round() as usize).min(acc.len());
         let d = diag::identify(&acc[..n], fs, &geom, fr, &opts)?;
-        // A measured-looking 0.2 s record of the combined case cannot show its inner
-        // race: at df = 5 Hz the inner family's fi - 2fr sideband lies 5.7 Hz (1.1
-        // bins) from BPFO, and the slip smears its fi + 2fr one into the noise; from
-        // 0.5 s on both families are found. That row asks for the right verdict and
-        // no family outside the case, and says so.
-        let limit = run.variant.measured && run.expected.len() > 1 && dur < 0.5;
+        // A measured-looking 0.2 s record of the combined case loses the inner race's
+        // sidebands (fi - 2fr lies 1.1 bins from BPFO at df = 5 Hz, slip smears
+        // fi + 2fr): it is found by its carrier comb beside the outer race (diag's
+        // second-defect rule), and the row asks for both families like the others.
         let mut present: Vec<String> =
             d.families.iter().filter(|f| f.present).map(|f| format!("{:?} ({:.3e})", f.family, f.score)).collect();
         present.extend(
@@ -306,15 +292,8 @@ fn diagnosis_rows(
                 d.band_source,
                 present.join(", ")
             ),
-            if limit {
-                format!(
-                    "one of {:?}, no other fault family (resolution limit at 0.2 s with slip, see the report)",
-                    run.expected.iter().map(|v| v.to_string()).collect::<Vec<_>>()
-                )
-            } else {
-                format!("{:?}, no other fault family", run.expected.iter().map(|v| v.to_string()).collect::<Vec<_>>())
-            },
-            if limit { diagnosis_ok_one_of(&d, run.expected) } else { diagnosis_ok(&d, run.expected) },
+            format!("{:?}, no other fault family", run.expected.iter().map(|v| v.to_string()).collect::<Vec<_>>()),
+            diagnosis_ok(&d, run.expected),
         ));
         d_full = Some(d);
     }
