@@ -147,9 +147,31 @@ pub struct SignalArgs {
     /// Sampling rate (Hz), when the file and its sidecar do not give it.
     #[arg(long)]
     pub fs: Option<f64>,
-    /// MAT variable or `struct.field` path; CSV column (index or name); WAV channel.
+    /// MAT variable or `struct.field` path; CSV column (index or name); NPY column
+    /// (index, or a column name of `spindle simulate`'s summary.json next to it, e.g.
+    /// `shaft@0.0:y:acc`); WAV channel.
     #[arg(long)]
     pub var: Option<String>,
+}
+
+/// What `spindle simulate` wrote next to a signals file: its column names and output
+/// sampling rate (Hz), from `summary.json` in the same directory.
+fn simulate_summary(signal: &Path) -> Option<(Vec<String>, f64)> {
+    let text = std::fs::read_to_string(signal.parent()?.join("summary.json")).ok()?;
+    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
+    let cols = v["columns"].as_array()?.iter().map(|c| c.as_str().map(String::from)).collect::<Option<Vec<_>>>()?;
+    Some((cols, v["sample_rate_hz"].as_f64()?))
+}
+
+/// The sampling rate (Hz) of a time column: the reciprocal of its median step, if the
+/// column is increasing.
+fn rate_of_time_column(t: &[f64]) -> Option<f64> {
+    let mut d: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+    if d.is_empty() || d.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
+        return None;
+    }
+    d.sort_by(f64::total_cmp);
+    Some(1.0 / d[d.len() / 2])
 }
 
 impl SignalArgs {
@@ -159,14 +181,43 @@ impl SignalArgs {
     }
 
     /// Reads the signal; its sampling rate is `--fs`, else the file's or the sidecar's.
+    ///
+    /// Outputs of `spindle simulate` are read as they are: a `--var` column name of a
+    /// `signals.npy` is looked up in the `summary.json` beside it, and the sampling rate
+    /// comes from that summary, or for a CSV from its `t` column.
     pub fn load(&self) -> Result<(diag::io::Signal, f64)> {
-        let sig = diag::io::read_signal(&self.signal, &diag::io::ReadOptions { var: self.var.clone() })?;
-        let fs = self.fs.or(sig.fs).ok_or_else(|| {
-            anyhow!("{}: no sampling rate in the file or a sidecar; give --fs HZ", self.signal.display())
+        let ext = self.signal.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+        let summary = simulate_summary(&self.signal);
+        let mut var = self.var.clone();
+        if ext == "npy"
+            && let (Some(name), Some((cols, _))) = (&self.var, &summary)
+            && name.parse::<usize>().is_err()
+        {
+            let i = cols.iter().position(|c| c == name).ok_or_else(|| {
+                anyhow!("--var {name}: no such column in {} (columns: {})", self.signal.display(), cols.join(", "))
+            })?;
+            var = Some(i.to_string());
+        }
+        let sig = diag::io::read_signal(&self.signal, &diag::io::ReadOptions { var })?;
+        let from_t = || -> Option<f64> {
+            if ext != "csv" {
+                return None;
+            }
+            let t = diag::io::read_csv(&self.signal, Some("t")).ok()?;
+            rate_of_time_column(&t)
+        };
+        let fs = self.fs.or(sig.fs).or(summary.map(|s| s.1)).or_else(from_t).ok_or_else(|| {
+            anyhow!("{}: no sampling rate in the file, a sidecar, a summary.json or a `t` column; give --fs HZ", self.signal.display())
         })?;
         if !(fs.is_finite() && fs > 0.0) {
             return Err(anyhow!("--fs {fs}: must be finite and > 0 (Hz)"));
         }
         Ok((sig, fs))
     }
+}
+
+/// A rate for display: rounded to a micro-hertz, so that `1 / (dt decimation)` prints as
+/// `50000`, not `49999.99999999999`.
+pub fn rounded(hz: f64) -> f64 {
+    (hz * 1e6).round() / 1e6
 }

@@ -302,7 +302,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         out!("{}", serde_json::to_string_pretty(&r)?);
         return Ok(());
     }
-    let (n, fs) = (r.n_samples, r.fs_hz);
+    let (n, fs) = (r.n_samples, super::common::rounded(r.fs_hz));
     match (&r.fault_frequencies_hz, r.shaft_hz) {
         (Some(ff), Some(fr)) => {
             out!("{}: {} samples at {fs} Hz ({:.3} s), shaft {fr:.3} Hz", r.signal, n, r.duration_s);

@@ -126,7 +126,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "{}: {} samples at {} Hz, {:?} window, resolution {:.4} Hz",
             r.signal,
             r.n_samples,
-            r.fs_hz,
+            super::common::rounded(r.fs_hz),
             r.window,
             r.df_hz
         );
