@@ -68,7 +68,36 @@ const COLORS: [RGBColor; 6] = [
 /// Draws `fig` into a 1000 x 600 PNG at `path` (written to a temporary file first, then
 /// renamed, so that no half-written figure is left behind).
 pub fn line_plot(path: &Path, fig: &Figure) -> Result<()> {
+    stacked_plot(path, std::slice::from_ref(fig))
+}
+
+/// Draws `figs` one above the other (each 1000 x 420, or 600 for a single one) into one
+/// PNG at `path`, e.g. an FRF's magnitude over its phase; written like [`line_plot`].
+pub fn stacked_plot(path: &Path, figs: &[Figure]) -> Result<()> {
     register_font();
+    if figs.is_empty() {
+        return Err(anyhow!("{}: no figure to draw", path.display()));
+    }
+    let h = if figs.len() == 1 { 600 } else { 420 * figs.len() as u32 };
+    let tmp = path.with_extension("partial.png");
+    let drawn = (|| -> Result<()> {
+        let root = BitMapBackend::new(&tmp, (1000, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| anyhow!("{e:?}"))?;
+        for (area, fig) in root.split_evenly((figs.len(), 1)).iter().zip(figs) {
+            draw_figure(area, fig)?;
+        }
+        root.present().map_err(|e| anyhow!("{e:?}"))
+    })();
+    if let Err(e) = drawn {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(e);
+    }
+    std::fs::rename(&tmp, path).map_err(|e| anyhow!("renaming {} to {}: {e}", tmp.display(), path.display()))?;
+    Ok(())
+}
+
+/// The data range of a figure: `(x0, x1, y0, y1)`, finite, with `x1 > x0`, `y1 > y0`.
+fn data_range(fig: &Figure) -> Result<(f64, f64, f64, f64)> {
     let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
     for s in &fig.series {
         for (&x, &y) in s.x.iter().zip(s.y) {
@@ -96,47 +125,50 @@ pub fn line_plot(path: &Path, fig: &Figure) -> Result<()> {
     if y1 <= y0 {
         y1 = y0 + 1.0;
     }
-    let tmp = path.with_extension("partial.png");
-    {
-        let root = BitMapBackend::new(&tmp, (1000, 600)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| anyhow!("{e:?}"))?;
-        let mut b = ChartBuilder::on(&root);
-        // a long title gets a smaller font rather than being clipped
-        let title_size = (1700.0 / fig.title.chars().count().max(1) as f64).clamp(13.0, 22.0) as u32;
-        b.caption(fig.title, ("sans-serif", title_size)).margin(15).x_label_area_size(45).y_label_area_size(95);
-        let pad = 0.05 * (y1 - y0);
-        // headroom above the data for the marker labels, so that no peak hides them
-        let head = if fig.markers.is_empty() { pad } else { 0.2 * (y1 - y0) };
-        if fig.log_y {
-            let mut chart =
-                b.build_cartesian_2d(x0..x1, (y0 * 0.8..y1 * 1.25).log_scale()).map_err(|e| anyhow!("{e:?}"))?;
-            chart
-                .configure_mesh()
-                .x_desc(fig.x_label)
-                .y_desc(fig.y_label)
-                .label_style(("sans-serif", 14))
-                .draw()
-                .map_err(|e| anyhow!("{e:?}"))?;
-            draw_series(&mut chart, fig, y0 * 0.8, y1 * 1.25, x1 - x0)?;
-        } else {
-            let mut chart = b.build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + head)).map_err(|e| anyhow!("{e:?}"))?;
-            let yfmt = tick_format(y0, y1);
-            let xfmt = tick_format(x0, x1);
-            chart
-                .configure_mesh()
-                .x_desc(fig.x_label)
-                .y_desc(fig.y_label)
-                .y_label_formatter(&yfmt)
-                .x_label_formatter(&xfmt)
-                .label_style(("sans-serif", 14))
-                .draw()
-                .map_err(|e| anyhow!("{e:?}"))?;
-            draw_series(&mut chart, fig, y0 - pad, y1 + head, x1 - x0)?;
-        }
-        root.present().map_err(|e| anyhow!("{e:?}"))?;
+    Ok((x0, x1, y0, y1))
+}
+
+/// Draws one figure on a drawing area.
+fn draw_figure<DB: DrawingBackend>(root: &DrawingArea<DB, plotters::coord::Shift>, fig: &Figure) -> Result<()> {
+    let (x0, x1, y0, y1) = data_range(fig)?;
+    let mut b = ChartBuilder::on(root);
+    // a long title gets a smaller font rather than being clipped
+    let title_size = (1700.0 / fig.title.chars().count().max(1) as f64).clamp(13.0, 22.0) as u32;
+    b.caption(fig.title, ("sans-serif", title_size)).margin(15).x_label_area_size(45).y_label_area_size(95);
+    let pad = 0.05 * (y1 - y0);
+    // headroom above the data for the marker labels, so that no peak hides them
+    let head = if fig.markers.is_empty() { pad } else { 0.2 * (y1 - y0) };
+    // a quantity that is never negative (an amplitude) gets no axis below zero
+    let floor = if y0 >= 0.0 { (y0 - pad).max(0.0) } else { y0 - pad };
+    if fig.log_y {
+        let mut chart =
+            b.build_cartesian_2d(x0..x1, (y0 * 0.8..y1 * 1.25).log_scale()).map_err(|e| anyhow!("{e:?}"))?;
+        let xfmt = tick_format(x0, x1);
+        chart
+            .configure_mesh()
+            .x_desc(fig.x_label)
+            .y_desc(fig.y_label)
+            .x_label_formatter(&xfmt)
+            .y_label_formatter(&log_tick)
+            .label_style(("sans-serif", 14))
+            .draw()
+            .map_err(|e| anyhow!("{e:?}"))?;
+        draw_series(&mut chart, fig, y0 * 0.8, y1 * 1.25, x1 - x0)
+    } else {
+        let mut chart = b.build_cartesian_2d(x0..x1, floor..(y1 + head)).map_err(|e| anyhow!("{e:?}"))?;
+        let yfmt = tick_format(y0, y1);
+        let xfmt = tick_format(x0, x1);
+        chart
+            .configure_mesh()
+            .x_desc(fig.x_label)
+            .y_desc(fig.y_label)
+            .y_label_formatter(&yfmt)
+            .x_label_formatter(&xfmt)
+            .label_style(("sans-serif", 14))
+            .draw()
+            .map_err(|e| anyhow!("{e:?}"))?;
+        draw_series(&mut chart, fig, floor, y1 + head, x1 - x0)
     }
-    std::fs::rename(&tmp, path).map_err(|e| anyhow!("renaming {} to {}: {e}", tmp.display(), path.display()))?;
-    Ok(())
 }
 
 fn draw_series<'a, DB, X, Y>(
@@ -151,7 +183,10 @@ where
     X: plotters::coord::ranged1d::Ranged<ValueType = f64>,
     Y: plotters::coord::ranged1d::Ranged<ValueType = f64>,
 {
-    for (k, (x, label)) in fig.markers.iter().enumerate() {
+    // in x order, so that neighbours get different label rows
+    let mut markers: Vec<&(f64, String)> = fig.markers.iter().collect();
+    markers.sort_by(|a, b| a.0.total_cmp(&b.0));
+    for (k, (x, label)) in markers.into_iter().enumerate() {
         let c = RGBColor(150, 150, 150);
         chart
             .draw_series(LineSeries::new(vec![(*x, ylo), (*x, yhi)], c.stroke_width(1)))
@@ -310,6 +345,16 @@ fn tick_format(lo: f64, hi: f64) -> impl Fn(&f64) -> String {
 
 /// The points of `pts` (sorted by x) reduced to the first, smallest, largest and last of
 /// each of `columns` equal x-intervals, in x order.
+/// A tick label of a logarithmic axis: two significant digits in scientific notation
+/// (`2e-8`, `5.5e-8`).
+fn log_tick(v: &f64) -> String {
+    let s = format!("{v:.1e}");
+    match s.split_once('e') {
+        Some((m, e)) => format!("{}e{e}", m.trim_end_matches('0').trim_end_matches('.')),
+        None => s,
+    }
+}
+
 /// The legend's place: the corner (or side middle) whose box holds the fewest data
 /// points. The box is about 30 % of the width and 4 % of the height per entry.
 fn legend_position(fig: &Figure, ylo: f64, yhi: f64) -> SeriesLabelPosition {

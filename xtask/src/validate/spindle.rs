@@ -23,6 +23,7 @@ fn frf_args(ctx: &Ctx, model: &str) -> cli::frf::Args {
         speed: None,
         json: true,
         csv: false,
+        plot: None,
     }
 }
 
@@ -249,67 +250,14 @@ fn jones_figures(ctx: &Ctx) -> Result<()> {
     let mut a = frf_args(ctx, "spindles/reference.toml");
     a.speed = Some(1000.0);
     let frf = cli::frf::report(&a)?;
-    line_plot(
-        &ctx.out_dir.join("spindle_frf_jones_magnitude.png"),
-        &Figure {
-            title: "Nose receptance of the Jones reference spindle at 1000 rpm (shaft@0, y/y): magnitude",
-            x_label: "frequency (Hz)",
-            y_label: "|H| (m/N)",
-            series: vec![Series { label: "|H|", x: &frf.frequency_hz, y: &frf.magnitude }],
-            markers: frf.peaks.iter().take(4).map(|p| (p.0, format!("{:.0} Hz", p.0))).collect(),
-            log_y: true,
-            x_range: None,
-        },
-    )?;
-    let phase_deg: Vec<f64> = frf.phase_rad.iter().map(|p| p.to_degrees()).collect();
-    line_plot(
-        &ctx.out_dir.join("spindle_frf_jones_phase.png"),
-        &Figure {
-            title: "Nose receptance of the Jones reference spindle at 1000 rpm (shaft@0, y/y): phase",
-            x_label: "frequency (Hz)",
-            y_label: "phase of H (degrees)",
-            series: vec![Series { label: "phase", x: &frf.frequency_hz, y: &phase_deg }],
-            markers: vec![],
-            log_y: false,
-            x_range: None,
-        },
-    )?;
+    cli::frf::plot(&frf, &ctx.out_dir.join("spindle_frf_jones.png"))?;
     let camp = cli::campbell::report(&cli::campbell::Args {
         model: cli::common::ModelArgs::new(ctx.data("spindles/reference.toml")),
         speeds: "0:20000:21".into(),
         modes: 8,
         json: true,
+        plot: None,
     })?;
-    // one curve per mode index (sorted by frequency at each speed), the 1x line, and the
-    // speeds where each curve crosses 1x (linear interpolation between grid speeds)
-    let speeds = &camp.speeds_rpm;
-    let nm = camp.frequencies_hz.iter().map(|f| f.len()).min().unwrap_or(0);
-    let curves: Vec<Vec<f64>> = (0..nm).map(|m| camp.frequencies_hz.iter().map(|f| f[m]).collect()).collect();
-    let one_x: Vec<f64> = speeds.iter().map(|s| s / 60.0).collect();
-    let labels: Vec<String> = (0..nm).map(|m| format!("mode {}", m + 1)).collect();
-    let mut series: Vec<Series> =
-        curves.iter().zip(&labels).map(|(c, l)| Series { label: l, x: speeds, y: c }).collect();
-    series.push(Series { label: "1x", x: speeds, y: &one_x });
-    let mut markers = Vec::new();
-    for c in &curves {
-        for i in 1..speeds.len() {
-            let (d0, d1) = (c[i - 1] - one_x[i - 1], c[i] - one_x[i]);
-            if d0 > 0.0 && d1 <= 0.0 {
-                let s = speeds[i - 1] + (speeds[i] - speeds[i - 1]) * d0 / (d0 - d1);
-                markers.push((s, format!("{s:.0} rpm")));
-            }
-        }
-    }
-    Ok(line_plot(
-        &ctx.out_dir.join("spindle_campbell_jones.png"),
-        &Figure {
-            title: "Campbell diagram of the Jones reference spindle (modes sorted by frequency), with 1x",
-            x_label: "speed (rpm)",
-            y_label: "frequency (Hz)",
-            series,
-            markers,
-            log_y: false,
-            x_range: None,
-        },
-    )?)
+    cli::campbell::plot(&camp, &ctx.out_dir.join("spindle_campbell_jones.png"))?;
+    Ok(())
 }

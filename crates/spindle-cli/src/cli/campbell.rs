@@ -23,6 +23,9 @@ pub struct Args {
     /// JSON output.
     #[arg(long)]
     pub json: bool,
+    /// Draw the diagram with the 1x line and its crossings into this PNG file.
+    #[arg(long)]
+    pub plot: Option<std::path::PathBuf>,
 }
 
 /// The Campbell diagram: modes at each speed.
@@ -93,9 +96,50 @@ pub fn report(args: &Args) -> Result<CampbellReport> {
     Ok(r)
 }
 
+/// The speeds (rpm) where curve `f` (Hz, one per speed) crosses the 1x line, by linear
+/// interpolation between grid speeds.
+pub fn crossings(speeds: &[f64], f: &[f64]) -> Vec<f64> {
+    let g: Vec<f64> = speeds.iter().zip(f).map(|(n, f)| f - n / 60.0).collect();
+    (1..g.len())
+        .filter(|&i| g[i - 1] * g[i] <= 0.0 && g[i - 1] != g[i])
+        .map(|i| speeds[i - 1] + (speeds[i] - speeds[i - 1]) * g[i - 1] / (g[i - 1] - g[i]))
+        .collect()
+}
+
+/// Draws the diagram: one curve per mode index (sorted by frequency at each speed), the
+/// 1x line, and markers at the crossings.
+pub fn plot(r: &CampbellReport, path: &std::path::Path) -> Result<()> {
+    use spindle_plot::{Figure, Series};
+    let nm = r.frequencies_hz.iter().map(|f| f.len()).min().unwrap_or(0);
+    let curves: Vec<Vec<f64>> = (0..nm).map(|m| r.frequencies_hz.iter().map(|f| f[m]).collect()).collect();
+    let one_x: Vec<f64> = r.speeds_rpm.iter().map(|n| n / 60.0).collect();
+    let labels: Vec<String> = (0..nm).map(|m| format!("mode {}", m + 1)).collect();
+    let mut series: Vec<Series> =
+        curves.iter().zip(&labels).map(|(c, l)| Series { label: l, x: &r.speeds_rpm, y: c }).collect();
+    series.push(Series { label: "1x", x: &r.speeds_rpm, y: &one_x });
+    let markers = curves.iter().flat_map(|c| crossings(&r.speeds_rpm, c)).map(|n| (n, format!("{n:.0} rpm"))).collect();
+    let title = format!("Campbell diagram of {} (damped modes sorted by frequency), with 1x", r.model);
+    spindle_plot::line_plot(
+        path,
+        &Figure {
+            title: &title,
+            x_label: "speed (rpm)",
+            y_label: "frequency (Hz)",
+            series,
+            markers,
+            log_y: false,
+            x_range: None,
+        },
+    )?;
+    Ok(())
+}
+
 /// Runs `spindle campbell`.
 pub fn run(args: Args) -> Result<()> {
     let r = report(&args)?;
+    if let Some(p) = &args.plot {
+        plot(&r, p)?;
+    }
     let mut o = super::common::stdout();
     if args.json {
         writeln!(o, "{}", serde_json::to_string_pretty(&r)?)?;

@@ -207,7 +207,10 @@ impl SignalArgs {
             rate_of_time_column(&t)
         };
         let fs = self.fs.or(sig.fs).or(summary.map(|s| s.1)).or_else(from_t).ok_or_else(|| {
-            anyhow!("{}: no sampling rate in the file, a sidecar, a summary.json or a `t` column; give --fs HZ", self.signal.display())
+            anyhow!(
+                "{}: no sampling rate in the file, a sidecar, a summary.json or a `t` column; give --fs HZ",
+                self.signal.display()
+            )
         })?;
         if !(fs.is_finite() && fs > 0.0) {
             return Err(anyhow!("--fs {fs}: must be finite and > 0 (Hz)"));

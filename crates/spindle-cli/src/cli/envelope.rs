@@ -68,6 +68,10 @@ pub struct Args {
     /// With --json: include the whole kurtogram map (levels x cells) for plotting.
     #[arg(long)]
     pub kurtogram_map: bool,
+    /// Draw the envelope spectrum (fault-frequency markers and harmonics, the verdict in
+    /// the title) into this PNG file.
+    #[arg(long)]
+    pub plot: Option<std::path::PathBuf>,
 }
 
 /// Kinematic fault frequencies in a report (Hz).
@@ -298,6 +302,9 @@ pub fn report(args: &Args) -> anyhow::Result<EnvelopeReport> {
 /// Runs `spindle envelope`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let r = report(&args)?;
+    if let Some(p) = &args.plot {
+        plot(&r, p)?;
+    }
     if args.json {
         out!("{}", serde_json::to_string_pretty(&r)?);
         return Ok(());
@@ -344,6 +351,40 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
     }
     print_peaks(&r.peaks)?;
+    Ok(())
+}
+
+/// Draws the envelope spectrum from two bins up (the DC bin is the squared envelope's
+/// mean), up to 3.5 BPFI with a bearing (up to the band's width without), with the
+/// shaft rate, 1-3x BPFO, 1-3x BPFI and 2BSF marked and the verdict in the title.
+pub fn plot(r: &EnvelopeReport, path: &std::path::Path) -> anyhow::Result<()> {
+    let c = &r.envelope_spectrum;
+    let fmax = r.fault_frequencies_hz.map_or(f64::INFINITY, |f| 3.5 * f.bpfi);
+    let fmax = fmax.min(c.frequency_hz.last().copied().unwrap_or(0.0));
+    let mut markers = Vec::new();
+    if let Some(f) = r.fault_frequencies_hz {
+        markers.push((f.shaft, "fr".to_string()));
+        for k in 1..=3 {
+            markers.push((k as f64 * f.bpfo, format!("{k}BPFO")));
+            markers.push((k as f64 * f.bpfi, format!("{k}BPFI")));
+        }
+        markers.push((f.two_bsf, "2BSF".to_string()));
+        markers.retain(|m| m.0 <= fmax);
+    }
+    let verdict = r.verdict.map_or("no bearing given".to_string(), |v| format!("verdict {v}"));
+    let title = format!("{}: squared envelope, band {:.0}-{:.0} Hz, {verdict}", r.signal, r.band_hz[0], r.band_hz[1]);
+    spindle_plot::line_plot(
+        path,
+        &spindle_plot::Figure {
+            title: &title,
+            x_label: "frequency (Hz)",
+            y_label: "squared-envelope amplitude",
+            series: vec![spindle_plot::Series { label: "SES", x: &c.frequency_hz, y: &c.amplitude }],
+            markers,
+            log_y: false,
+            x_range: Some((2.0 * r.df_hz, fmax)),
+        },
+    )?;
     Ok(())
 }
 

@@ -38,6 +38,9 @@ pub struct Args {
     /// CSV output (frequency_hz, magnitude, phase_rad, real, imag).
     #[arg(long)]
     pub csv: bool,
+    /// Draw magnitude (log) over phase into this PNG file.
+    #[arg(long)]
+    pub plot: Option<std::path::PathBuf>,
 }
 
 /// The FRF document.
@@ -111,16 +114,53 @@ pub fn report(args: &Args) -> Result<FrfReport> {
     })
 }
 
+/// Draws the FRF: magnitude (log) over phase (degrees), the largest peaks marked.
+pub fn plot(r: &FrfReport, path: &std::path::Path) -> Result<()> {
+    use spindle_plot::{Figure, Series};
+    let title = format!("Receptance {} -> {} at {} rpm: magnitude", r.input, r.output, r.speed_rpm);
+    let title_p = format!("Receptance {} -> {} at {} rpm: phase", r.input, r.output, r.speed_rpm);
+    let phase: Vec<f64> = r.phase_rad.iter().map(|p| p.to_degrees()).collect();
+    let unit = if r.input.ends_with(":ry") || r.input.ends_with(":rz") { "|H| (SI)" } else { "|H| (m/N)" };
+    spindle_plot::stacked_plot(
+        path,
+        &[
+            Figure {
+                title: &title,
+                x_label: "frequency (Hz)",
+                y_label: unit,
+                series: vec![Series { label: "|H|", x: &r.frequency_hz, y: &r.magnitude }],
+                markers: r.peaks.iter().take(4).map(|p| (p.0, format!("{:.0} Hz", p.0))).collect(),
+                log_y: true,
+                x_range: None,
+            },
+            Figure {
+                title: &title_p,
+                x_label: "frequency (Hz)",
+                y_label: "phase of H (degrees)",
+                series: vec![Series { label: "phase", x: &r.frequency_hz, y: &phase }],
+                markers: Vec::new(),
+                log_y: false,
+                x_range: None,
+            },
+        ],
+    )?;
+    Ok(())
+}
+
 /// Runs `spindle frf`.
 pub fn run(args: Args) -> Result<()> {
     let r = report(&args)?;
+    if let Some(p) = &args.plot {
+        plot(&r, p)?;
+    }
     let mut o = super::common::stdout();
     if args.json {
         writeln!(o, "{}", serde_json::to_string_pretty(&r)?)?;
     } else if args.csv {
-        let mut s = String::from("frequency_hz,magnitude,phase_rad\n");
+        let mut s = String::from("frequency_hz,magnitude,phase_rad,real,imag\n");
         for k in 0..r.frequency_hz.len() {
-            s.push_str(&format!("{},{:e},{}\n", r.frequency_hz[k], r.magnitude[k], r.phase_rad[k]));
+            let (re, im) = (r.magnitude[k] * r.phase_rad[k].cos(), r.magnitude[k] * r.phase_rad[k].sin());
+            s.push_str(&format!("{},{:e},{},{re:e},{im:e}\n", r.frequency_hz[k], r.magnitude[k], r.phase_rad[k]));
         }
         write!(o, "{s}")?;
     } else {

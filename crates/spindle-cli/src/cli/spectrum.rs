@@ -43,6 +43,9 @@ pub struct Args {
     /// Print CSV `frequency_hz,value` up to --fmax.
     #[arg(long)]
     pub csv: bool,
+    /// Draw the spectrum up to --fmax (log scale) into this PNG file.
+    #[arg(long)]
+    pub plot: Option<std::path::PathBuf>,
 }
 
 /// What `spindle spectrum --json` prints.
@@ -113,6 +116,23 @@ pub fn report(args: &Args) -> anyhow::Result<SpectrumReport> {
 /// Runs `spindle spectrum`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let r = report(&args)?;
+    if let Some(p) = &args.plot {
+        let title = format!("{}: {:?} spectrum, {:?} window, df = {:.3} Hz", r.signal, r.kind, r.window, r.df_hz);
+        // the DC bin holds the mean, not a line: from the first bin on
+        let (x, y) = (&r.frequency_hz[1.min(r.frequency_hz.len())..], &r.values[1.min(r.values.len())..]);
+        spindle_plot::line_plot(
+            p,
+            &spindle_plot::Figure {
+                title: &title,
+                x_label: "frequency (Hz)",
+                y_label: r.units,
+                series: vec![spindle_plot::Series { label: "spectrum", x, y }],
+                markers: r.peaks.iter().take(5).map(|p| (p.hz, format!("{:.1} Hz", p.hz))).collect(),
+                log_y: true,
+                x_range: None,
+            },
+        )?;
+    }
     if args.csv {
         let col = if r.kind == SpectrumKind::Psd { "psd" } else { "amplitude" };
         out!("frequency_hz,{col}");
