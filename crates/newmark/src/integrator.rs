@@ -8,15 +8,10 @@ use faer::sparse::linalg::lu::{LuRef, NumericLu, SymbolicLu, factorize_symbolic_
 use faer::sparse::{SparseColMat, Triplet};
 use faer::{Conj, MatMut, Par, Side};
 
-use crate::dense::{gemv, lu_in_place, lu_solve, norm2};
+use crate::condensed::Condensed;
+use crate::dense::{gemv, norm2};
 use crate::sparse::{Csc, Csc3};
 use crate::{NewmarkError, NewmarkParams, NewtonOptions, Nonlinearity, Selection};
-
-/// Number of halvings of the Newton step tried by the backtracking line search.
-const MAX_BACKTRACKS: usize = 10;
-/// Sufficient-decrease constant of the line search: accept `lambda` when
-/// `||r(y + lambda dy)|| <= (1 - C lambda) ||r(y)||`.
-const ARMIJO: f64 = 1e-4;
 
 /// The state at time `t`: displacements, velocities, accelerations and the nonlinear
 /// DOFs with their force and Jacobian.
@@ -42,7 +37,7 @@ pub struct State {
     pub f_ext: Vec<f64>,
     /// Number of steps taken since the initial state.
     pub steps: u64,
-    t_start: f64,
+    pub(crate) t_start: f64,
 }
 
 /// What one step cost.
@@ -101,27 +96,14 @@ pub struct Integrator {
     solve_mem: MemBuffer,
     /// `A = K_hat^{-1} T^T`, column-major n x m.
     a_mat: Vec<f64>,
-    /// `S = T A`, column-major m x m.
-    s_mat: Vec<f64>,
+    /// `S = T A` and the Newton iteration on the condensed system.
+    cn: Condensed,
     // n-vectors
     rhs: Vec<f64>,
     x_new: Vec<f64>,
     v_new: Vec<f64>,
     a_new: Vec<f64>,
     force_buf: Vec<f64>,
-    // m-vectors and m x m matrices
-    y0: Vec<f64>,
-    y: Vec<f64>,
-    f: Vec<f64>,
-    jac: Vec<f64>,
-    y_try: Vec<f64>,
-    f_try: Vec<f64>,
-    jac_try: Vec<f64>,
-    r: Vec<f64>,
-    r_try: Vec<f64>,
-    dy: Vec<f64>,
-    g: Vec<f64>,
-    piv: Vec<usize>,
 }
 
 fn check_len(what: &'static str, expected: usize, got: usize) -> Result<(), NewmarkError> {
@@ -174,7 +156,6 @@ impl Integrator {
         check_factorisation(&k_hat, &lu_sym, &lu_num, &mut solve_mem)?;
         let (a_mat, s_mat) = condense(&t, &lu_sym, &lu_num, &mut solve_mem, n)?;
         let mck = Csc3::new(&mass, &damp, &stiff);
-        let mm = msel * msel;
         Ok(Integrator {
             n,
             m: msel,
@@ -197,24 +178,12 @@ impl Integrator {
             lu_num,
             solve_mem,
             a_mat,
-            s_mat,
+            cn: Condensed::new(s_mat, msel, s),
             rhs: vec![0.0; n],
             x_new: vec![0.0; n],
             v_new: vec![0.0; n],
             a_new: vec![0.0; n],
             force_buf: vec![0.0; n],
-            y0: vec![0.0; msel],
-            y: vec![0.0; msel],
-            f: vec![0.0; msel],
-            jac: vec![0.0; mm],
-            y_try: vec![0.0; msel],
-            f_try: vec![0.0; msel],
-            jac_try: vec![0.0; mm],
-            r: vec![0.0; msel],
-            r_try: vec![0.0; msel],
-            dy: vec![0.0; msel],
-            g: vec![0.0; mm],
-            piv: vec![0; msel],
         })
     }
 
@@ -250,7 +219,7 @@ impl Integrator {
     }
     /// The condensed compliance `S = T K_hat^{-1} T^T`, column-major m x m.
     pub fn condensed_compliance(&self) -> &[f64] {
-        &self.s_mat
+        &self.cn.s_mat
     }
 
     /// The initial state at `t0` from `x0`, `v0` and `F(t0)` = `f0`: evaluates
@@ -477,17 +446,17 @@ impl Integrator {
 
         let mut info = StepInfo::default();
         if m > 0 {
-            self.sel.apply(&self.rhs, &mut self.y0);
-            if first_non_finite(&self.y0) {
+            self.sel.apply(&self.rhs, &mut self.cn.y0);
+            if first_non_finite(&self.cn.y0) {
                 return Err(NewmarkError::NonFinite { time: t1, quantity: "y0" });
             }
-            self.newton(state, t1, nl, &mut info)?;
+            self.cn.solve((&state.y, &state.f_nl, &state.jac), t1, nl, &self.opts, &mut info)?;
         }
 
         // 4. x = x0 - s A f, a and v updates
         self.x_new.copy_from_slice(&self.rhs);
         if m > 0 {
-            gemv(&self.a_mat, n, m, -s, &self.f, 1.0, &mut self.x_new);
+            gemv(&self.a_mat, n, m, -s, &self.cn.f, 1.0, &mut self.x_new);
         }
         let g = self.params.gamma;
         for i in 0..n {
@@ -504,9 +473,9 @@ impl Integrator {
         std::mem::swap(&mut state.a, &mut self.a_new);
         state.f_ext.copy_from_slice(force_next);
         if m > 0 {
-            state.y.copy_from_slice(&self.y);
-            state.f_nl.copy_from_slice(&self.f);
-            state.jac.copy_from_slice(&self.jac);
+            state.y.copy_from_slice(&self.cn.y);
+            state.f_nl.copy_from_slice(&self.cn.f);
+            state.jac.copy_from_slice(&self.cn.jac);
         }
         state.steps += 1;
         state.t = t1;
@@ -514,117 +483,6 @@ impl Integrator {
             nl.accept(t1, &state.y);
         }
         Ok(info)
-    }
-
-    /// `out = y + s S f - y0`.
-    fn residual(s_mat: &[f64], m: usize, s: f64, y: &[f64], f: &[f64], y0: &[f64], out: &mut [f64]) {
-        for i in 0..m {
-            out[i] = y[i] - y0[i];
-        }
-        gemv(s_mat, m, m, s, f, 1.0, out);
-    }
-
-    /// `g = I + s S J`.
-    fn newton_matrix(s_mat: &[f64], m: usize, s: f64, jac: &[f64], g: &mut [f64]) {
-        for j in 0..m {
-            let col = &mut g[j * m..(j + 1) * m];
-            gemv(s_mat, m, m, s, &jac[j * m..(j + 1) * m], 0.0, col);
-            col[j] += 1.0;
-        }
-    }
-
-    fn eval_into<N: Nonlinearity + ?Sized>(
-        nl: &mut N,
-        t1: f64,
-        y: &[f64],
-        f: &mut [f64],
-        jac: &mut [f64],
-    ) -> Result<(), NewmarkError> {
-        f.iter_mut().for_each(|v| *v = 0.0);
-        jac.iter_mut().for_each(|v| *v = 0.0);
-        nl.eval(t1, y, f, jac).map_err(|source| NewmarkError::Nonlinearity { time: t1, source })?;
-        if first_non_finite(f) {
-            return Err(NewmarkError::NonFinite { time: t1, quantity: "f_nl" });
-        }
-        if first_non_finite(jac) {
-            return Err(NewmarkError::NonFinite { time: t1, quantity: "jacobian" });
-        }
-        Ok(())
-    }
-
-    /// Solves the condensed system into `self.y`, `self.f`, `self.jac`.
-    fn newton<N: Nonlinearity + ?Sized>(
-        &mut self,
-        state: &State,
-        t1: f64,
-        nl: &mut N,
-        info: &mut StepInfo,
-    ) -> Result<(), NewmarkError> {
-        let m = self.m;
-        let s = self.s;
-        let thresh = self.opts.tol * norm2(&self.y0) + self.opts.abs_tol;
-
-        // predictor: one Newton step from (y_n, f_n, J_n) of the previous step
-        self.y.copy_from_slice(&state.y);
-        Self::residual(&self.s_mat, m, s, &state.y, &state.f_nl, &self.y0, &mut self.r);
-        Self::newton_matrix(&self.s_mat, m, s, &state.jac, &mut self.g);
-        if let Err(pivot) = lu_in_place(&mut self.g, m, &mut self.piv) {
-            return Err(NewmarkError::SingularJacobian { time: t1, iteration: 0, pivot });
-        }
-        for i in 0..m {
-            self.dy[i] = -self.r[i];
-        }
-        lu_solve(&self.g, m, &self.piv, &mut self.dy);
-        for i in 0..m {
-            self.y[i] += self.dy[i];
-        }
-        Self::eval_into(nl, t1, &self.y, &mut self.f, &mut self.jac)?;
-        info.evaluations += 1;
-        info.iterations = 1;
-        Self::residual(&self.s_mat, m, s, &self.y, &self.f, &self.y0, &mut self.r);
-        let mut rn = norm2(&self.r);
-
-        while rn.is_nan() || rn > thresh {
-            if !rn.is_finite() {
-                return Err(NewmarkError::NonFinite { time: t1, quantity: "residual" });
-            }
-            if info.iterations >= self.opts.max_iter {
-                return Err(NewmarkError::NonConvergence { time: t1, iteration: info.iterations, residual: rn });
-            }
-            Self::newton_matrix(&self.s_mat, m, s, &self.jac, &mut self.g);
-            if let Err(pivot) = lu_in_place(&mut self.g, m, &mut self.piv) {
-                return Err(NewmarkError::SingularJacobian { time: t1, iteration: info.iterations, pivot });
-            }
-            for i in 0..m {
-                self.dy[i] = -self.r[i];
-            }
-            lu_solve(&self.g, m, &self.piv, &mut self.dy);
-            // backtracking line search on ||r||
-            let mut lambda = 1.0;
-            let mut backtracks = 0;
-            let rn_try = loop {
-                for i in 0..m {
-                    self.y_try[i] = self.y[i] + lambda * self.dy[i];
-                }
-                Self::eval_into(nl, t1, &self.y_try, &mut self.f_try, &mut self.jac_try)?;
-                info.evaluations += 1;
-                Self::residual(&self.s_mat, m, s, &self.y_try, &self.f_try, &self.y0, &mut self.r_try);
-                let rt = norm2(&self.r_try);
-                if rt <= (1.0 - ARMIJO * lambda) * rn || backtracks == MAX_BACKTRACKS {
-                    break rt;
-                }
-                lambda *= 0.5;
-                backtracks += 1;
-            };
-            std::mem::swap(&mut self.y, &mut self.y_try);
-            std::mem::swap(&mut self.f, &mut self.f_try);
-            std::mem::swap(&mut self.jac, &mut self.jac_try);
-            std::mem::swap(&mut self.r, &mut self.r_try);
-            rn = rn_try;
-            info.iterations += 1;
-        }
-        info.residual = rn;
-        Ok(())
     }
 
     /// Runs `n_steps` steps. `force(t, out)` writes `F(t)` (N, N m) into `out` (length n);

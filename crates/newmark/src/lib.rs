@@ -63,7 +63,9 @@
 //! ```
 #![warn(missing_docs)]
 
+mod condensed;
 mod dense;
+mod dense_integrator;
 mod error;
 mod integrator;
 mod nonlinearity;
@@ -72,6 +74,7 @@ mod selection;
 mod sparse;
 pub mod testing;
 
+pub use dense_integrator::DenseIntegrator;
 pub use error::NewmarkError;
 pub use integrator::{Integrator, RunStats, State, StepInfo};
 pub use nonlinearity::{BoxError, NoNonlinearity, Nonlinearity};

@@ -1,12 +1,12 @@
-//! `Integrator::step` and `Integrator::run` do not allocate: a counting global
-//! allocator (the only test in this binary) watches a banded 300-DOF system with 20
-//! nonlinear DOFs through many steps.
+//! `Integrator::step`, `Integrator::run` and their `DenseIntegrator` counterparts do not
+//! allocate: a counting global allocator (the only test in this binary) watches a banded
+//! 300-DOF system with 20 nonlinear DOFs through many steps of each.
 // A global allocator needs `unsafe impl GlobalAlloc`; it only forwards to `System`.
 #![allow(unsafe_code)]
 
 mod common;
 use common::*;
-use newmark::{BoxError, Integrator, NewmarkParams, NewtonOptions, Nonlinearity, Selection};
+use newmark::{BoxError, DenseIntegrator, Integrator, NewmarkParams, NewtonOptions, Nonlinearity, Selection};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::ops::ControlFlow;
@@ -112,6 +112,47 @@ fn stepping_does_not_allocate() {
         .unwrap();
     WATCH.with(|w| w.set(false));
     assert_eq!(ALLOCS.load(Ordering::SeqCst), 0, "allocations during stepping");
+    assert_eq!(stats.steps, 200);
+    assert!(checksum.is_finite() && stats.max_iterations >= 1);
+
+    // the dense integrator on the same 300 coordinates, with two load patterns
+    let dense = |a: &[Vec<f64>]| faer::Mat::<f64>::from_fn(n, n, |i, j| a[i][j]);
+    let loads =
+        faer::Mat::<f64>::from_fn(n, 2, |i, j| if (j == 0 && i == 0) || (j == 1 && i == 5) { 1.0 } else { 0.0 });
+    let rows: Vec<Vec<(usize, f64)>> = (0..20).map(|i| vec![(15 * i, 1.0), (15 * i + 7, -1.0)]).collect();
+    let mut dint = DenseIntegrator::new(
+        dense(&m).as_ref(),
+        dense(&c).as_ref(),
+        dense(&k).as_ref(),
+        loads.as_ref(),
+        Selection::new(n, rows).unwrap(),
+        1e-5,
+        NewmarkParams::hht(-0.05),
+        NewtonOptions::default(),
+    )
+    .unwrap();
+    let mut st = dint.initial_state(&vec![0.0; n], &vec![0.0; n], 0.0, &[0.0, 0.0], &mut Contacts).unwrap();
+    let mut u = [0.0; 2];
+    WATCH.with(|w| w.set(true));
+    for s in 0..200 {
+        u[0] = 300.0 * (1e3 * s as f64 * 1e-5).sin();
+        dint.step(&mut st, &u, &mut Contacts).unwrap();
+    }
+    let stats = dint
+        .run(
+            &mut st,
+            200,
+            10,
+            |t, u| u[1] = 200.0 * (2e3 * t).cos(),
+            &mut Contacts,
+            |s| {
+                checksum += s.x[0];
+                ControlFlow::Continue(())
+            },
+        )
+        .unwrap();
+    WATCH.with(|w| w.set(false));
+    assert_eq!(ALLOCS.load(Ordering::SeqCst), 0, "allocations during dense stepping");
     assert_eq!(stats.steps, 200);
     assert!(checksum.is_finite() && stats.max_iterations >= 1);
 }
