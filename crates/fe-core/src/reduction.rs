@@ -87,13 +87,42 @@ impl CraigBampton {
     /// [`FeError::Singular`] if `K_ii` is not positive definite (the boundary does not
     /// restrain every rigid-body motion of the interior: retain more DOFs).
     pub fn new(m: &Sp, k: &Sp, boundary: &[usize], n_modes: usize) -> Result<CraigBampton, FeError> {
+        Self::build(m, k, boundary, ModeCount::Fixed(n_modes))
+    }
+
+    /// Builds the reduction with every fixed-interface mode whose frequency is below
+    /// `cutoff_hz` (Hz), at most `max_modes` of them; otherwise as [`CraigBampton::new`].
+    /// The interior modes are computed in growing batches (doubling) until one lies at
+    /// or above the cutoff; a small interior is solved whole at once (the dense
+    /// eigen-solver returns every mode at the cost of a few).
+    ///
+    /// # Errors
+    ///
+    /// As [`CraigBampton::new`]; [`FeError::InvalidParameter`] for a cutoff that is not
+    /// finite and positive.
+    pub fn with_cutoff(
+        m: &Sp,
+        k: &Sp,
+        boundary: &[usize],
+        cutoff_hz: f64,
+        max_modes: usize,
+    ) -> Result<CraigBampton, FeError> {
+        if !(cutoff_hz.is_finite() && cutoff_hz > 0.0) {
+            return Err(FeError::invalid("CraigBampton: cutoff_hz", cutoff_hz, "must be finite and > 0"));
+        }
+        Self::build(m, k, boundary, ModeCount::Below { cutoff_hz, max: max_modes })
+    }
+
+    fn build(m: &Sp, k: &Sp, boundary: &[usize], count: ModeCount) -> Result<CraigBampton, FeError> {
         let n = m.nrows();
         check_square("CraigBampton: M", m, n)?;
         check_square("CraigBampton: K", k, n)?;
         let position = boundary_positions(boundary, n)?;
         let interior: Vec<usize> = (0..n).filter(|&d| position[d].is_none()).collect();
         let ni = interior.len();
-        if n_modes > ni {
+        if let ModeCount::Fixed(n_modes) = count
+            && n_modes > ni
+        {
             return Err(FeError::invalid("CraigBampton: n_modes", n_modes as f64, "must not exceed the interior DOFs"));
         }
         // interior index of each global DOF
@@ -104,30 +133,51 @@ impl CraigBampton {
         let ks = symmetric_part(k)?;
         let ks = ks.as_ref();
         let nb = boundary.len();
+        let mut psi = Mat::<f64>::zeros(0, nb);
+        let mut modes: Option<RealModes> = None;
+        if ni > 0 {
+            let kii = interior_block(ks, &interior, &local)?;
+            psi = constraint_modes(ks, &kii, boundary, &local, ni)?;
+            let mii = || interior_block(m, &interior, &local);
+            modes = match count {
+                ModeCount::Fixed(0) => None,
+                ModeCount::Fixed(n_modes) => Some(natural_modes(&mii()?, &kii, n_modes)?),
+                ModeCount::Below { cutoff_hz, max } => {
+                    let mii = mii()?;
+                    let limit = max.min(ni);
+                    let mut batch = limit.min(32);
+                    loop {
+                        // natural_modes solves dense (all modes) unless n_modes <= n / 4
+                        if 4 * batch > ni {
+                            batch = limit;
+                        }
+                        let rm = natural_modes(&mii, &kii, batch)?;
+                        let below = rm.frequencies_hz.iter().take_while(|&&f| f < cutoff_hz).count();
+                        if below < batch || batch == limit {
+                            break Some(truncate_modes(rm, below));
+                        }
+                        batch = (2 * batch).min(limit);
+                    }
+                }
+            };
+        }
+        let n_modes = modes.as_ref().map_or(0, |md| md.eigenvalues.len());
         let r = nb + n_modes;
         let mut T = Mat::<f64>::zeros(n, r);
         for (j, &b) in boundary.iter().enumerate() {
             T[(b, j)] = 1.0;
+            for (l, &d) in interior.iter().enumerate() {
+                T[(d, j)] = psi[(l, j)];
+            }
         }
         let mut interior_eigenvalues = Vec::new();
-        if ni > 0 {
-            let kii = interior_block(ks, &interior, &local)?;
-            let psi = constraint_modes(ks, &kii, boundary, &local, ni)?;
-            for j in 0..nb {
+        if let Some(md) = modes {
+            for j in 0..n_modes {
                 for (l, &d) in interior.iter().enumerate() {
-                    T[(d, j)] = psi[(l, j)];
+                    T[(d, nb + j)] = md.shapes[(l, j)];
                 }
             }
-            if n_modes > 0 {
-                let mii = interior_block(m, &interior, &local)?;
-                let modes = natural_modes(&mii, &kii, n_modes)?;
-                for j in 0..n_modes {
-                    for (l, &d) in interior.iter().enumerate() {
-                        T[(d, nb + j)] = modes.shapes[(l, j)];
-                    }
-                }
-                interior_eigenvalues = modes.eigenvalues;
-            }
+            interior_eigenvalues = md.eigenvalues;
         }
         let mut cb = CraigBampton {
             boundary: boundary.to_vec(),
@@ -226,6 +276,45 @@ impl CraigBampton {
         self.recover(q, &all)
     }
 
+    /// The reduced coordinates of a full state `x` (displacements, or velocities, or
+    /// accelerations: the map is linear): the boundary coordinates are the boundary
+    /// DOFs' values exactly, and the modal coordinates the `M`-orthogonal projection of
+    /// what the constraint modes leave of the interior,
+    /// `eta = Phi_i^T M_ii (x_i - Psi x_b)` (the modes are mass-normalised, so this is
+    /// the best approximation of `x_i - Psi x_b` in the interior's kinetic-energy norm).
+    /// A state in the span of `T` is recovered exactly (`expand(reduce_state(T q)) = T q`
+    /// up to round-off); a static response to boundary loads has `eta = 0`.
+    ///
+    /// `m` is the full mass matrix the reduction was built with.
+    pub fn reduce_state(&self, m: &Sp, x: &[f64]) -> Result<Vec<f64>, FeError> {
+        let n = self.n_full();
+        check_square("CraigBampton::reduce_state: M", m, n)?;
+        if x.len() != n {
+            return Err(FeError::DimensionMismatch {
+                what: "CraigBampton::reduce_state: x",
+                expected: n,
+                got: x.len(),
+            });
+        }
+        let nb = self.n_boundary();
+        let T = &self.transformation;
+        let xb: Vec<f64> = self.boundary.iter().map(|&d| x[d]).collect();
+        // e = x - T_b x_b: zero on the boundary rows, x_i - Psi x_b on the interior
+        let mut e = x.to_vec();
+        for i in 0..n {
+            e[i] -= (0..nb).map(|j| T[(i, j)] * xb[j]).sum::<f64>();
+        }
+        for &d in &self.boundary {
+            e[d] = 0.0;
+        }
+        let ev = Mat::<f64>::from_fn(n, 1, |i, _| e[i]);
+        let me = sparse_times_dense(m, ev.as_ref());
+        // a fixed-interface mode is zero on the boundary rows: T_j^T M e = Phi_j^T M_ii e_i
+        let mut q = xb;
+        q.extend((nb..self.n_reduced()).map(|j| (0..n).map(|i| T[(i, j)] * me[(i, 0)]).sum::<f64>()));
+        Ok(q)
+    }
+
     /// The lowest `n_modes` undamped modes of the reduced model `(T^T M T, T^T K T)`,
     /// shapes in reduced coordinates (mass-normalised on the reduced mass; expand with
     /// [`CraigBampton::expand`]). Dense Cholesky reduction and the symmetric QR
@@ -255,6 +344,24 @@ impl CraigBampton {
     /// Frequencies (Hz) of the retained fixed-interface modes.
     pub fn interior_frequencies_hz(&self) -> Vec<f64> {
         self.interior_eigenvalues.iter().map(|&l| l.max(0.0).sqrt() / (2.0 * PI)).collect()
+    }
+}
+
+/// How many fixed-interface modes a reduction keeps.
+#[derive(Clone, Copy)]
+enum ModeCount {
+    /// Exactly this many.
+    Fixed(usize),
+    /// Those below `cutoff_hz`, at most `max`.
+    Below { cutoff_hz: f64, max: usize },
+}
+
+/// The first `k` modes of `rm`.
+fn truncate_modes(rm: RealModes, k: usize) -> RealModes {
+    RealModes {
+        eigenvalues: rm.eigenvalues[..k].to_vec(),
+        frequencies_hz: rm.frequencies_hz[..k].to_vec(),
+        shapes: rm.shapes.subcols(0, k).to_owned(),
     }
 }
 

@@ -268,3 +268,72 @@ fn refusals_name_the_problem() {
     let e = CraigBampton::new(&fs.mass, &fs.stiffness, &[1], 2).unwrap_err();
     assert!(matches!(e, FeError::Singular { .. }), "{e}");
 }
+
+#[test]
+fn cutoff_keeps_exactly_the_fixed_interface_modes_below_it() {
+    let n_el = 60;
+    let model = spindle_like(n_el).unwrap();
+    let s = model.assemble().unwrap();
+    let bnd = boundary(&model, n_el);
+    let n_interior = model.n_dof() - bnd.len();
+    let all = CraigBampton::new(&s.mass, &s.stiffness, &bnd, n_interior).unwrap().interior_frequencies_hz();
+    for cutoff in [5e3, 2e4, 1e5] {
+        let cb = CraigBampton::with_cutoff(&s.mass, &s.stiffness, &bnd, cutoff, usize::MAX).unwrap();
+        let f = cb.interior_frequencies_hz();
+        let expected = all.iter().filter(|&&v| v < cutoff).count();
+        assert_eq!(f.len(), expected, "cutoff {cutoff} Hz");
+        assert!(expected > 0 && expected < n_interior, "cutoff {cutoff} Hz keeps {expected} of {n_interior}");
+        assert_eq!(cb.n_reduced(), bnd.len() + expected);
+        // the same modes as the complete basis (same solver path on the same interior)
+        for (a, b) in f.iter().zip(&all) {
+            assert!((a - b).abs() <= 1e-9 * b, "{a} vs {b}");
+        }
+    }
+    // the cap wins over the cutoff
+    let cb = CraigBampton::with_cutoff(&s.mass, &s.stiffness, &bnd, 1e9, 7).unwrap();
+    assert_eq!(cb.n_reduced(), bnd.len() + 7);
+    let e = CraigBampton::with_cutoff(&s.mass, &s.stiffness, &bnd, f64::NAN, 7).unwrap_err();
+    assert!(e.to_string().contains("cutoff_hz"), "{e}");
+}
+
+#[test]
+fn reduce_state_keeps_the_boundary_values_and_inverts_the_expansion() {
+    let n_el = 60;
+    let model = spindle_like(n_el).unwrap();
+    let s = model.assemble().unwrap();
+    let bnd = boundary(&model, n_el);
+    let n = model.n_dof();
+    let cb = CraigBampton::new(&s.mass, &s.stiffness, &bnd, 12).unwrap();
+    // a state in the span of T comes back as its own coordinates
+    let q: Vec<f64> = (0..cb.n_reduced()).map(|j| 1e-6 * ((j as f64) * 0.9).cos()).collect();
+    let x = cb.expand(&q).unwrap();
+    let q2 = cb.reduce_state(&s.mass, &x).unwrap();
+    let scale = q.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let err = q.iter().zip(&q2).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) / scale;
+    // Phi^T M Phi = I to the eigen-solver's round-off (1e-13 here), Phi^T M Psi is not
+    // involved (the boundary part is subtracted first): a few 1e-13
+    assert!(err < 1e-11, "{err:e}");
+    // a static response to boundary loads has no modal content
+    let mut f = vec![0.0; n];
+    for (k, &d) in bnd.iter().enumerate() {
+        f[d] = 50.0 * ((k as f64) * 1.3).sin();
+    }
+    let xs = static_solve(&s.stiffness, &f).unwrap();
+    let qs = cb.reduce_state(&s.mass, &xs).unwrap();
+    for (k, &d) in bnd.iter().enumerate() {
+        assert_eq!(qs[k], xs[d], "boundary coordinate {k}");
+    }
+    let xmax = xs.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    // eta is the projection of the static-solve round-off: eta_j ~ eps cond(K) |x| / omega_j
+    // in m sqrt(kg); against sqrt(m_total) |x| it is far below 1e-8
+    let eta = qs[bnd.len()..].iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    assert!(eta < 1e-8 * xmax, "eta {eta:e} vs |x| {xmax:e}");
+    // the test discriminates: a point load on the interior gives modal content
+    let mut fi = vec![0.0; n];
+    fi[model.dof_index(n_el / 2, Dof::Uy).unwrap()] = 100.0;
+    let xi = static_solve(&s.stiffness, &fi).unwrap();
+    let qi = cb.reduce_state(&s.mass, &xi).unwrap();
+    let eta_i = qi[bnd.len()..].iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let ximax = xi.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    assert!(eta_i > 1e-3 * ximax, "eta {eta_i:e} vs |x| {ximax:e}");
+}
