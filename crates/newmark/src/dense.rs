@@ -80,32 +80,6 @@ pub(crate) fn gemv(a: &[f64], nrows: usize, ncols: usize, alpha: f64, x: &[f64],
     }
 }
 
-/// `y += A x` for a column-major `nrows x ncols` matrix, four columns per pass over `y`
-/// (a dense matrix-vector product of the step map: no test for zeros, one load and
-/// store of `y` per four columns).
-pub(crate) fn gemv_acc(a: &[f64], nrows: usize, ncols: usize, x: &[f64], y: &mut [f64]) {
-    debug_assert!(a.len() >= nrows * ncols && x.len() >= ncols && y.len() == nrows);
-    let mut j = 0;
-    while j + 4 <= ncols {
-        let (x0, x1, x2, x3) = (x[j], x[j + 1], x[j + 2], x[j + 3]);
-        let c0 = &a[j * nrows..(j + 1) * nrows];
-        let c1 = &a[(j + 1) * nrows..(j + 2) * nrows];
-        let c2 = &a[(j + 2) * nrows..(j + 3) * nrows];
-        let c3 = &a[(j + 3) * nrows..(j + 4) * nrows];
-        for ((((yi, p0), p1), p2), p3) in y.iter_mut().zip(c0).zip(c1).zip(c2).zip(c3) {
-            *yi += (p0 * x0 + p1 * x1) + (p2 * x2 + p3 * x3);
-        }
-        j += 4;
-    }
-    while j < ncols {
-        let xj = x[j];
-        for (yi, aij) in y.iter_mut().zip(&a[j * nrows..(j + 1) * nrows]) {
-            *yi += aij * xj;
-        }
-        j += 1;
-    }
-}
-
 /// Euclidean norm.
 pub(crate) fn norm2(x: &[f64]) -> f64 {
     x.iter().map(|v| v * v).sum::<f64>().sqrt()
@@ -129,21 +103,6 @@ mod tests {
         for i in 0..3 {
             // backward-stable LU on a well-conditioned 3x3: error of a few ulps
             assert!((b[i] - x_true[i]).abs() < 1e-14, "{b:?}");
-        }
-    }
-
-    #[test]
-    fn gemv_acc_matches_gemv() {
-        // 3 x 6 (one block of four columns and a remainder of two)
-        let a: Vec<f64> = (0..18).map(|k| (k as f64 * 0.37).sin()).collect();
-        let x: Vec<f64> = (0..6).map(|k| 1.0 + k as f64).collect();
-        let mut y1 = vec![0.5, -1.0, 2.0];
-        let mut y2 = y1.clone();
-        gemv(&a, 3, 6, 1.0, &x, 1.0, &mut y1);
-        gemv_acc(&a, 3, 6, &x, &mut y2);
-        for i in 0..3 {
-            // the same sums in another association order: a few ulps of |A| |x|
-            assert!((y1[i] - y2[i]).abs() < 1e-13, "{y1:?} vs {y2:?}");
         }
     }
 

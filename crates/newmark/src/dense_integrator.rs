@@ -6,7 +6,10 @@
 use std::ops::ControlFlow;
 
 use crate::condensed::Condensed;
-use crate::dense::{gemv, gemv_acc, lu_in_place, lu_solve, norm2};
+use faer::linalg::matmul::matmul;
+use faer::{Accum, MatMut, MatRef, Par};
+
+use crate::dense::{gemv, lu_in_place, lu_solve, norm2};
 use crate::{NewmarkError, NewmarkParams, NewtonOptions, Nonlinearity, RunStats, Selection, State, StepInfo};
 
 fn check_len(what: &'static str, expected: usize, got: usize) -> Result<(), NewmarkError> {
@@ -403,12 +406,11 @@ impl DenseIntegrator {
                 xa.copy_from_slice(x);
             }
         }
-        self.x0.iter_mut().for_each(|v| *v = 0.0);
-        gemv_acc(&self.step_map, r, self.blocks * r, &self.uw, &mut self.x0);
         for k in 0..self.p {
             self.lw[k] = s * load_next[k] - alpha * state.f_ext[k];
         }
-        gemv_acc(&self.load_map, r, self.p, &self.lw, &mut self.x0);
+        product(&self.step_map, r, self.blocks * r, &self.uw, Accum::Replace, &mut self.x0);
+        product(&self.load_map, r, self.p, &self.lw, Accum::Add, &mut self.x0);
         if alpha != 0.0 && m > 0 {
             gemv(&self.a_mat, r, m, alpha, &state.f_nl, 1.0, &mut self.x0);
         }
@@ -497,6 +499,20 @@ impl DenseIntegrator {
         self.load_buf = buf;
         result.map(|()| stats)
     }
+}
+
+/// `y = A x` (`Accum::Replace`) or `y += A x` (`Accum::Add`) for a column-major
+/// `nrows x ncols` matrix: faer's matrix-vector kernel (SIMD chosen at run time,
+/// sequential, no allocation), the bulk of a step's linear algebra.
+fn product(a: &[f64], nrows: usize, ncols: usize, x: &[f64], accum: Accum, y: &mut [f64]) {
+    matmul(
+        MatMut::from_column_major_slice_mut(y, nrows, 1),
+        accum,
+        MatRef::from_column_major_slice(a, nrows, ncols),
+        MatRef::from_column_major_slice(x, ncols, 1),
+        1.0,
+        Par::Seq,
+    );
 }
 
 /// Checks the dense factorisation: solves `K_hat z = 1` and measures the backward error

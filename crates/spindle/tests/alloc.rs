@@ -1,4 +1,5 @@
-//! A whole `Simulation::step` of the paper's outer-race case (540 DOFs, four Jones
+//! A whole `Simulation::step` of the paper's outer-race case, on the reduced-order model
+//! and on the full one (540 DOFs, four Jones
 //! bearings with centrifugal and gyroscopic terms, a raceway defect, the unbalance, the
 //! recorded columns) allocates nothing: a counting global allocator (the only test in
 //! this binary) watches 300 steps after a few warm-up ones. The output table is
@@ -41,24 +42,27 @@ static GLOBAL: Counting = Counting;
 
 #[test]
 fn a_simulation_step_does_not_allocate() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/cases/outer-1mm.toml");
-    let case = CaseSpec::load(&path).unwrap();
-    // 400 steps of 10 us. The case starts ball 0 at the defect's leading edge (both at
-    // azimuth 0); the cage turns at about 43 rad/s, so the ball takes about 0.6 ms (60
-    // steps) to cross the 1 mm defect (0.027 rad of the outer race): the watched steps
-    // include steps with a ball in the defect and steps without.
-    let opts = RunOptions { duration: Some(400e-5), dt: None, progress: None };
-    let mut sim = Simulation::new(&case, &path, &Catalogue::builtin(), &opts).unwrap();
-    for _ in 0..20 {
-        sim.step().unwrap();
+    // the reduced-order model (the default) and the full model
+    for full in [false, true] {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/cases/outer-1mm.toml");
+        let case = CaseSpec::load(&path).unwrap();
+        // 400 steps of 10 us. The case starts ball 0 at the defect's leading edge (both at
+        // azimuth 0); the cage turns at about 43 rad/s, so the ball takes about 0.6 ms (60
+        // steps) to cross the 1 mm defect (0.027 rad of the outer race): the watched steps
+        // include steps with a ball in the defect and steps without.
+        let opts = RunOptions { duration: Some(400e-5), full, ..Default::default() };
+        let mut sim = Simulation::new(&case, &path, &Catalogue::builtin(), &opts).unwrap();
+        for _ in 0..20 {
+            sim.step().unwrap();
+        }
+        ALLOCS.store(0, Ordering::SeqCst);
+        WATCH.with(|w| w.set(true));
+        let mut iterations = 0;
+        for _ in 0..300 {
+            iterations += sim.step().unwrap().iterations;
+        }
+        WATCH.with(|w| w.set(false));
+        assert!(iterations >= 300, "full = {full}: Newton ran: {iterations} iterations");
+        assert_eq!(ALLOCS.load(Ordering::SeqCst), 0, "full = {full}: allocations during 300 steps");
     }
-    ALLOCS.store(0, Ordering::SeqCst);
-    WATCH.with(|w| w.set(true));
-    let mut iterations = 0;
-    for _ in 0..300 {
-        iterations += sim.step().unwrap().iterations;
-    }
-    WATCH.with(|w| w.set(false));
-    assert!(iterations >= 300, "Newton ran: {iterations} iterations");
-    assert_eq!(ALLOCS.load(Ordering::SeqCst), 0, "allocations during 300 steps");
 }

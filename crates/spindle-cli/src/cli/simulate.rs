@@ -1,4 +1,4 @@
-//! `spindle simulate CASE [--out DIR] [--duration S] [--dt S] [--quiet]`.
+//! `spindle simulate CASE [--out DIR] [--duration S] [--dt S] [--full] [--quiet]`.
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -23,6 +23,9 @@ pub struct Args {
     /// Override the case's time step (s).
     #[arg(long)]
     pub dt: Option<f64>,
+    /// Integrate the full FE model instead of the reduced-order (Craig-Bampton) model.
+    #[arg(long)]
+    pub full: bool,
     /// Extra bearing catalogue (TOML).
     #[arg(long)]
     pub catalogue: Option<PathBuf>,
@@ -54,7 +57,7 @@ pub fn report(args: &Args) -> Result<SimulateReport> {
 fn execute(args: &Args, progress: Option<Box<dyn FnMut(f64)>>) -> Result<SimulateReport> {
     let case = CaseSpec::load(&args.case)?;
     let cat = load_catalogue(args.catalogue.as_deref())?;
-    let opts = RunOptions { duration: args.duration, dt: args.dt, progress: None };
+    let opts = RunOptions { duration: args.duration, dt: args.dt, full: args.full, ..Default::default() };
     let sim = Simulation::new(&case, &args.case, &cat, &opts)?;
     for w in sim.warnings() {
         eprintln!("warning: {w}");

@@ -17,11 +17,17 @@
 //! Start: the static preloaded equilibrium at the speed plus the steady-state response
 //! of the linearised system to the unbalance, so that no start-up transient pollutes the
 //! signal.
+//!
+//! Integration: by default on a Craig-Bampton reduced model of the linear structure
+//! whose boundary is the bearing, load and output DOFs ([`reduced`]), integrated by the
+//! dense Newmark integrator; with [`RunOptions::full`] on the full FE model by the sparse
+//! one. Both solve the bearing forces by the same exact condensed Newton; the static
+//! state and the start state are computed on the full model in both cases.
 
 use std::path::Path;
 use std::time::Instant;
 
-use newmark::Integrator;
+use newmark::{DenseIntegrator, Integrator};
 
 use crate::catalogue::Catalogue;
 use crate::error::{Context, Result};
@@ -32,6 +38,7 @@ mod case;
 mod forces;
 mod output;
 mod prepare;
+pub mod reduced;
 
 pub use case::{CaseSpec, DEFAULT_DEFECT_DEPTH, DefectSpec, OutputSpec, UnbalanceSpec};
 pub use forces::BearingForces;
@@ -39,6 +46,7 @@ pub use output::{
     OUTPUT_FILES, Response, Summary, WriteHook, npy_bytes, recover_outputs, write_outputs, write_outputs_with,
 };
 use prepare::Quantity;
+pub use reduced::ReducedBasis;
 
 /// Smallest time step accepted (s): 1 ns. Below it `K dt^2 / M` of the lowest flexible
 /// modes of a spindle (100 Hz and up) falls to ~1e-13, a thousand round-offs: the
@@ -64,6 +72,29 @@ pub struct RunOptions {
     pub dt: Option<f64>,
     /// Progress callback: fraction done in [0, 1].
     pub progress: Option<Box<dyn FnMut(f64)>>,
+    /// Integrate the full FE model (sparse) instead of the reduced-order model (the
+    /// default, see [`reduced`]).
+    pub full: bool,
+    /// Number of fixed-interface modes of the reduced model, instead of the cutoff rule
+    /// ([`reduced::cutoff_hz`]); for convergence studies. Ignored with `full`.
+    pub reduced_modes: Option<usize>,
+}
+
+/// The integrator of a run.
+enum Engine {
+    /// The full model, sparse.
+    Full(Integrator),
+    /// The reduced-order model, dense.
+    Reduced(Box<DenseIntegrator>),
+}
+
+impl Engine {
+    fn dt(&self) -> f64 {
+        match self {
+            Engine::Full(i) => i.dt(),
+            Engine::Reduced(i) => i.dt(),
+        }
+    }
 }
 
 /// An unbalance force on the model: `F_y = F cos(s w t + phase)` on DOF `dof_y`,
@@ -84,7 +115,7 @@ pub struct UnbalanceLoad {
 /// with its one factorisation, the initial state; [`Simulation::step`] advances it,
 /// [`Simulation::run`] runs it to the end and collects the outputs.
 pub struct Simulation {
-    integ: Integrator,
+    engine: Engine,
     state: newmark::State,
     nl: BearingForces,
     f_pre: Vec<f64>,
@@ -121,8 +152,9 @@ impl Simulation {
     /// to it).
     ///
     /// Phases ([`prepare`]): the time grid, the case's points on the model, the system,
-    /// the defects, the static state, the warnings, the damping fit, the integrator, the
-    /// start state, the output columns.
+    /// the defects, the static state, the warnings, the damping fit, the linear
+    /// structure, the start state, the output columns, the integrator (full or reduced,
+    /// [`RunOptions::full`]) and its initial state.
     pub fn new(case: &CaseSpec, case_path: &Path, catalogue: &Catalogue, opts: &RunOptions) -> Result<Simulation> {
         let model_path = prepare::model_path(case, case_path);
         let mut model = Model::load(&model_path)?;
@@ -158,32 +190,62 @@ impl Simulation {
         let lin_t = mats.at_speed(omega, model.spec.centrifugal_softening); // with bearing tangents
         let warnings = prepare::warnings(&sys, &mats.at_speed(0.0, false), case, &grid, omega)?;
         let (alpha, beta, fit) = prepare::rayleigh(&mut sys, omega)?;
-        let integ = prepare::integrator(&mut sys, &lin_t, omega, (alpha, beta), grid.dt, case.hht_alpha)?;
+        let structure = prepare::structure(&mut sys, &lin_t, omega, (alpha, beta))?;
         let f_pre = sys.static_load();
         let (x0, v0) = prepare::start_state(&st, &lin_t, (alpha, beta), &unbalance, s_dir, w_abs)?;
-        let (columns, taps) = prepare::columns(&sys, case, &probes, &hist, grid.nsteps / case.decimation)?;
+        let (columns, mut taps) = prepare::columns(&sys, case, &probes, &hist, grid.nsteps / case.decimation)?;
 
         let run = RunInfo { case, model_path: &model_path, grid: &grid, s_dir, w_abs };
-        let summary = summary(&run, &sys, &st, (alpha, beta, fit), &columns, &defects, &hist, warnings);
+        let mut summary = summary(&run, &sys, &st, (alpha, beta, fit), &columns, &defects, &hist, warnings);
         let m_dim = 5 * sys.bearings.len();
         let n = sys.n_dof();
         let cage_phase = case.cage_phase_deg.to_radians();
+        // the engine and its start: the full state, or its reduced coordinates
+        let (engine, q0, qv0, f0) = if opts.full {
+            let integ = prepare::integrator(&sys, &structure, grid.dt, case.hht_alpha)?;
+            let mut f0 = vec![0.0; n];
+            fill_force(&f_pre, &unbalance, s_dir, w_abs, 0.0, &mut f0);
+            (Engine::Full(integ), x0, v0, f0)
+        } else {
+            let outputs: Vec<usize> = taps.iter().map(|t| t.0).collect();
+            let boundary = reduced::boundary(&sys, &unbalance, &outputs, &f_pre);
+            let rm = reduced::build(
+                &sys,
+                &structure,
+                &boundary,
+                &f_pre,
+                &unbalance,
+                grid.dt,
+                case.hht_alpha,
+                opts.reduced_modes,
+            )?;
+            for t in &mut taps {
+                t.0 = rm.cb.boundary_coordinate(t.0).expect("the output DOFs are boundary DOFs");
+            }
+            let q0 = rm.cb.reduce_state(&structure.lin.m, &x0)?;
+            let qv0 = rm.cb.reduce_state(&structure.lin.m, &v0)?;
+            let mut u0 = vec![0.0; rm.integ.n_loads()];
+            reduced::fill_amplitudes(&unbalance, s_dir, w_abs, 0.0, &mut u0);
+            summary.reduced_basis = Some(rm.info);
+            (Engine::Reduced(Box::new(rm.integ)), q0, qv0, u0)
+        };
         let mut nl = BearingForces::new(sys, omega, cage_phase, defects);
         if let Some(slip) = &case.slip {
             nl.set_slip(slip, cage_phase, grid.nsteps as f64 * grid.dt);
         }
-        let mut f0 = vec![0.0; n];
-        fill_force(&f_pre, &unbalance, s_dir, w_abs, 0.0, &mut f0);
-        let state = integ.initial_state(&x0, &v0, 0.0, &f0, &mut nl)?;
+        let state = match &engine {
+            Engine::Full(i) => i.initial_state(&q0, &qv0, 0.0, &f0, &mut nl)?,
+            Engine::Reduced(i) => i.initial_state(&q0, &qv0, 0.0, &f0, &mut nl)?,
+        };
         Ok(Simulation {
-            integ,
+            engine,
             state,
             nl,
             f_pre,
             unbalance,
             s_dir,
             w_abs,
-            fbuf: vec![0.0; n],
+            fbuf: vec![0.0; f0.len()],
             taps,
             hist,
             contact_loads: case.contact_loads,
@@ -208,11 +270,6 @@ impl Simulation {
         })
     }
 
-    /// `F(t)`: preload springs plus the rotating unbalances.
-    fn fill_force(&self, t: f64, out: &mut [f64]) {
-        fill_force(&self.f_pre, &self.unbalance, self.s_dir, self.w_abs, t, out);
-    }
-
     /// Warnings about the inputs (also in the summary).
     pub fn warnings(&self) -> &[String] {
         &self.summary.warnings
@@ -223,7 +280,8 @@ impl Simulation {
         self.nsteps - self.done
     }
 
-    /// The current state.
+    /// The current state: of the full model's DOFs with [`RunOptions::full`], else of the
+    /// reduced coordinates (the boundary DOFs first, see [`reduced`]).
     pub fn state(&self) -> &newmark::State {
         &self.state
     }
@@ -231,11 +289,18 @@ impl Simulation {
     /// Advances one step (recording every `decimation`-th); allocation-free apart from
     /// the growth of the output table.
     pub fn step(&mut self) -> Result<newmark::StepInfo> {
-        let t1 = (self.done + 1) as f64 * self.integ.dt();
-        let mut fbuf = std::mem::take(&mut self.fbuf);
-        self.fill_force(t1, &mut fbuf);
-        let info = self.integ.step(&mut self.state, &fbuf, &mut self.nl);
-        self.fbuf = fbuf;
+        let t1 = (self.done + 1) as f64 * self.engine.dt();
+        let (unb, s_dir, w_abs) = (&self.unbalance, self.s_dir, self.w_abs);
+        let info = match &mut self.engine {
+            Engine::Full(integ) => {
+                fill_force(&self.f_pre, unb, s_dir, w_abs, t1, &mut self.fbuf);
+                integ.step(&mut self.state, &self.fbuf, &mut self.nl)
+            }
+            Engine::Reduced(integ) => {
+                reduced::fill_amplitudes(unb, s_dir, w_abs, t1, &mut self.fbuf);
+                integ.step(&mut self.state, &self.fbuf, &mut self.nl)
+            }
+        };
         let info = match info {
             Ok(i) => i,
             Err(e) if self.defects_hint.is_empty() => return Err(e.into()),
@@ -352,6 +417,7 @@ fn summary(
         columns: columns.to_vec(),
         bearing_frequencies_hz: bearing_frequencies(sys, defects, hist, run.w_abs),
         static_bearing_forces: sys.bearings.iter().map(|b| b.name.clone()).zip(st.forces.iter().copied()).collect(),
+        reduced_basis: None,
         noise: run.case.noise.clone(),
         slip: run.case.slip.clone(),
         warnings,

@@ -53,6 +53,9 @@ pub struct Summary {
     pub bearing_frequencies_hz: Vec<(String, bearing_kinematics::FaultFrequencies)>,
     /// Static bearing loads (N, N m).
     pub static_bearing_forces: Vec<(String, [f64; 5])>,
+    /// The reduced-order model the run was integrated on (boundary DOFs, fixed-interface
+    /// modes and their cutoff), `None` for the full model (`--full`).
+    pub reduced_basis: Option<super::ReducedBasis>,
     /// Measurement noise added to the recorded signals, if any.
     pub noise: Option<NoiseSpec>,
     /// Cage slip, if any.

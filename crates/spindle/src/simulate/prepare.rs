@@ -210,44 +210,76 @@ pub(super) fn rayleigh(sys: &mut SpindleSystem, omega: f64) -> Result<(f64, f64,
     })
 }
 
-/// The integrator of the structure without bearings (they act through the
-/// nonlinearity), with damping `C_s + w G + alpha M + beta K_t` (`K_t` with the bearing
-/// tangents at the static state), selecting 5 relative DOFs per bearing (inner minus
-/// outer). Leaves the bearing couplings at zero.
-pub(super) fn integrator(
+/// The linear structure of the time integration: the model without bearings (they act
+/// through the nonlinearity) at the run's speed, `M`, `K_s` (with `K_P` and, if asked,
+/// `-w^2 M_C`) and the damping `C = C_s + w G + alpha M + beta K_t` (`K_t` with the
+/// bearing tangents at the static state). Leaves the bearing couplings at zero.
+pub(super) struct Structure {
+    /// `M` (kg) and `K_s` (N/m); `lin.c` is the structural and gyroscopic part alone.
+    pub lin: LinearSystem,
+    /// The whole damping matrix of the integration (N s/m).
+    pub c: fe_core::sparse::SparseMat,
+}
+
+/// Builds the [`Structure`] of the run.
+pub(super) fn structure(
     sys: &mut SpindleSystem,
     lin_t: &LinearSystem,
     omega: f64,
     (alpha, beta): (f64, f64),
-    dt: f64,
-    hht_alpha: Option<f64>,
-) -> Result<Integrator> {
+) -> Result<Structure> {
     for b in 0..sys.bearings.len() {
         let id = sys.bearings[b].coupling;
         sys.fe.set_coupling(id, Coupling5::diagonal([0.0; 5], [0.0; 5]))?;
     }
-    let lin_s = sys.fe.assemble()?.at_speed(omega, sys.model.spec.centrifugal_softening);
-    let n = sys.n_dof();
-    let c = add_sparse(&[(1.0, &lin_s.c), (alpha, &lin_s.m), (beta, &lin_t.k)])?;
+    let lin = sys.fe.assemble()?.at_speed(omega, sys.model.spec.centrifugal_softening);
+    let c = add_sparse(&[(1.0, &lin.c), (alpha, &lin.m), (beta, &lin_t.k)])?;
+    Ok(Structure { lin, c })
+}
+
+/// The global DOFs of every bearing: `(shaft-node DOF, outer-node DOF)` for each of its
+/// 5 DOFs (`None` where the DOF is fixed or the outer ring is grounded).
+pub(super) fn bearing_dofs(sys: &SpindleSystem) -> Vec<[(Option<usize>, Option<usize>); 5]> {
+    (sys.bearings.iter())
+        .map(|s| {
+            Dof::ALL
+                .map(|dof| (sys.fe.dof_index(s.shaft_node, dof), s.outer_node.and_then(|o| sys.fe.dof_index(o, dof))))
+        })
+        .collect()
+}
+
+/// The selection of 5 relative DOFs per bearing (inner minus outer ring), on coordinates
+/// `coord(global DOF)` of a system of `n` coordinates.
+pub(super) fn selection(sys: &SpindleSystem, n: usize, coord: impl Fn(usize) -> usize) -> Result<Selection> {
     let mut rows = Vec::new();
-    for s in &sys.bearings {
-        for dof in Dof::ALL {
+    for b in bearing_dofs(sys) {
+        for (inner, outer) in b {
             let mut r = Vec::new();
-            if let Some(i) = sys.fe.dof_index(s.shaft_node, dof) {
-                r.push((i, 1.0));
+            if let Some(i) = inner {
+                r.push((coord(i), 1.0));
             }
-            if let Some(i) = s.outer_node.and_then(|o| sys.fe.dof_index(o, dof)) {
-                r.push((i, -1.0));
+            if let Some(o) = outer {
+                r.push((coord(o), -1.0));
             }
             rows.push(r);
         }
     }
-    let sel = Selection::new(n, rows)?;
-    let params = match hht_alpha {
+    Ok(Selection::new(n, rows)?)
+}
+
+/// The scheme: HHT-alpha if the case asks for it, else the average-acceleration rule.
+pub(super) fn scheme(hht_alpha: Option<f64>) -> NewmarkParams {
+    match hht_alpha {
         Some(a) if a != 0.0 => NewmarkParams::hht(a),
         _ => NewmarkParams::average_acceleration(),
-    };
-    Ok(Integrator::new(&lin_s.m, &c, &lin_s.k, sel, dt, params, NewtonOptions::default())?)
+    }
+}
+
+/// The sparse integrator of the full model.
+pub(super) fn integrator(sys: &SpindleSystem, st: &Structure, dt: f64, hht_alpha: Option<f64>) -> Result<Integrator> {
+    let n = sys.n_dof();
+    let sel = selection(sys, n, |i| i)?;
+    Ok(Integrator::new(&st.lin.m, &st.c, &st.lin.k, sel, dt, scheme(hht_alpha), NewtonOptions::default())?)
 }
 
 /// The start state: the static preloaded equilibrium plus the steady-state response of

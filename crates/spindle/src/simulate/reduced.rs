@@ -1,0 +1,169 @@
+//! The reduced-order time integration (the default): a Craig-Bampton model of the linear
+//! structure with the bearing, load and output DOFs as boundary, integrated by the dense
+//! Newmark integrator with the same exact condensed Newton on the bearing DOFs.
+//!
+//! * Boundary: all 5 DOFs of the shaft node and of the outer-ring node of every bearing,
+//!   the unbalance DOFs, the output DOFs, and every DOF the preload springs load. The
+//!   first reduced coordinates are these DOFs' physical displacements, so the bearings,
+//!   the loads and the outputs act on the same numbers as in the full model.
+//! * Fixed-interface modes: every one below the cutoff [`cutoff_hz`], the rule being
+//!   `CUTOFF_FACTOR` times the highest frequency the time step resolves,
+//!   `1 / (MIN_STEPS_PER_PERIOD dt)` (10 kHz at dt = 10 us, so 30 kHz); above it Newmark's
+//!   period error exceeds 3 % and neither model represents the dynamics, and the
+//!   quasi-static part of the omitted modes is carried by the constraint modes. The
+//!   run's options may fix the count instead (convergence studies).
+//! * Matrices: the Galerkin projections `T^T M T`, `T^T K_s T` and, exactly at the run's
+//!   speed, `T^T (C_s + w G + alpha M + beta K_t) T`.
+//! * Start: the full model's static preloaded state plus its steady-state unbalance
+//!   response, projected ([`fe_core::reduction::CraigBampton::reduce_state`]): boundary
+//!   coordinates are the physical values, modal coordinates the `M`-orthogonal
+//!   projection of what the constraint modes leave of the interior (zero for the static
+//!   state, whose interior is exactly the constraint modes' response to the bearing and
+//!   preload forces on the boundary). The reduced model's own steady state differs from
+//!   the projected one by the truncation of the interior modes, a start transient of the
+//!   order of the reduction error.
+//! * Loads: three patterns per run (the preload springs, and each unbalance's y and z
+//!   components, unit vectors on their boundary coordinates), so that a step needs no
+//!   product with the load.
+
+use faer::Mat;
+use fe_core::reduction::CraigBampton;
+use newmark::{DenseIntegrator, NewtonOptions};
+use serde::Serialize;
+
+use super::prepare::{Structure, bearing_dofs, scheme, selection};
+use super::{MIN_STEPS_PER_PERIOD, UnbalanceLoad};
+use crate::error::{Result, solve};
+use crate::system::SpindleSystem;
+
+/// The cutoff of the fixed-interface modes is this multiple of the highest frequency the
+/// time step resolves (see the module documentation and the convergence test in
+/// `tests/reduced.rs`).
+pub const CUTOFF_FACTOR: f64 = 3.0;
+
+/// The reduced basis of a run, reported in the summary.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct ReducedBasis {
+    /// Boundary DOFs (bearing, load and output DOFs), the first reduced coordinates.
+    pub boundary_dofs: usize,
+    /// Fixed-interface modes kept.
+    pub modes: usize,
+    /// Reduced coordinates in all (`boundary_dofs + modes`).
+    pub coordinates: usize,
+    /// Cutoff of the fixed-interface modes (Hz), `None` when the count was given.
+    pub cutoff_hz: Option<f64>,
+    /// Frequency of the highest fixed-interface mode kept (Hz), `None` if none.
+    pub highest_mode_hz: Option<f64>,
+}
+
+/// The cutoff (Hz) of the fixed-interface modes at time step `dt` (s):
+/// `CUTOFF_FACTOR / (MIN_STEPS_PER_PERIOD dt)`.
+pub fn cutoff_hz(dt: f64) -> f64 {
+    CUTOFF_FACTOR / (MIN_STEPS_PER_PERIOD * dt)
+}
+
+/// Upper bound on the fixed-interface modes kept by the cutoff rule: beyond a few hundred
+/// coordinates the dense step costs more than the sparse one.
+pub const MAX_MODES: usize = 400;
+
+/// The reduced model of a run: the dense integrator, the reduction, and the load
+/// patterns' layout (`1 + 2 * unbalances` amplitudes).
+pub(super) struct ReducedModel {
+    pub integ: DenseIntegrator,
+    pub cb: CraigBampton,
+    pub info: ReducedBasis,
+}
+
+/// The boundary DOFs: the bearings' (shaft and outer nodes, all 5 DOFs), the unbalance
+/// DOFs, the `extra` DOFs (outputs), and those with a preload force; each once, in that
+/// order.
+pub(super) fn boundary(sys: &SpindleSystem, unbalance: &[UnbalanceLoad], extra: &[usize], f_pre: &[f64]) -> Vec<usize> {
+    let mut seen = vec![false; sys.n_dof()];
+    let mut out = Vec::new();
+    let mut push = |d: usize| {
+        if !seen[d] {
+            seen[d] = true;
+            out.push(d);
+        }
+    };
+    for b in bearing_dofs(sys) {
+        for (inner, _) in b {
+            inner.into_iter().for_each(&mut push);
+        }
+        for (_, outer) in b {
+            outer.into_iter().for_each(&mut push);
+        }
+    }
+    for u in unbalance {
+        push(u.dof_y);
+        push(u.dof_z);
+    }
+    extra.iter().copied().for_each(&mut push);
+    (f_pre.iter().enumerate()).filter(|(_, v)| **v != 0.0).for_each(|(i, _)| push(i));
+    out
+}
+
+/// Builds the reduced model of `st` on `boundary` with the fixed-interface modes of the
+/// rule (`modes = None`: every mode below [`cutoff_hz`]) or a given count.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn build(
+    sys: &SpindleSystem,
+    st: &Structure,
+    boundary: &[usize],
+    f_pre: &[f64],
+    unbalance: &[UnbalanceLoad],
+    dt: f64,
+    hht_alpha: Option<f64>,
+    modes: Option<usize>,
+) -> Result<ReducedModel> {
+    let lin = &st.lin;
+    let cutoff = cutoff_hz(dt);
+    let cb = match modes {
+        Some(m) => CraigBampton::new(&lin.m, &lin.k, boundary, m),
+        None => CraigBampton::with_cutoff(&lin.m, &lin.k, boundary, cutoff, MAX_MODES),
+    }
+    .map_err(|e| solve!("the Craig-Bampton reduction of the structure: {e}"))?;
+    let c = cb.project(&st.c)?;
+    let r = cb.n_reduced();
+    let coord = |d: usize| cb.boundary_coordinate(d).expect("every bearing DOF is a boundary DOF");
+    let sel = selection(sys, r, coord)?;
+    let fp = cb.reduce_load(f_pre)?;
+    let mut loads = Mat::<f64>::zeros(r, 1 + 2 * unbalance.len());
+    for i in 0..r {
+        loads[(i, 0)] = fp[i];
+    }
+    for (k, u) in unbalance.iter().enumerate() {
+        loads[(coord(u.dof_y), 1 + 2 * k)] = 1.0;
+        loads[(coord(u.dof_z), 2 + 2 * k)] = 1.0;
+    }
+    let integ = DenseIntegrator::new(
+        cb.mass.as_ref(),
+        c.as_ref(),
+        cb.stiffness.as_ref(),
+        loads.as_ref(),
+        sel,
+        dt,
+        scheme(hht_alpha),
+        NewtonOptions::default(),
+    )?;
+    let f = cb.interior_frequencies_hz();
+    let info = ReducedBasis {
+        boundary_dofs: cb.n_boundary(),
+        modes: f.len(),
+        coordinates: r,
+        cutoff_hz: modes.is_none().then_some(cutoff),
+        highest_mode_hz: f.last().copied(),
+    };
+    Ok(ReducedModel { integ, cb, info })
+}
+
+/// The load amplitudes at time `t` (s): `1` for the preload, then `F cos(s w t + phase)`
+/// and `F sin(s w t + phase)` (N) for each unbalance.
+pub(super) fn fill_amplitudes(unb: &[UnbalanceLoad], s_dir: f64, w_abs: f64, t: f64, out: &mut [f64]) {
+    out[0] = 1.0;
+    for (k, u) in unb.iter().enumerate() {
+        let a = s_dir * w_abs * t + u.phase;
+        out[1 + 2 * k] = u.force * a.cos();
+        out[2 + 2 * k] = u.force * a.sin();
+    }
+}
