@@ -192,6 +192,99 @@ impl CraigBampton {
         Ok(cb)
     }
 
+    /// Adds the residual (inertia-relief) vectors of the boundary: the interior's static
+    /// response `K_ii^{-1} (M_ib + M_ii Psi)` to the inertia of each constraint mode,
+    /// `M`-orthogonalised against the interior columns already in `T` (twice, classical
+    /// Gram-Schmidt) and `M_ii`-normalised; a column left with less than 1e-8 of its norm
+    /// is dropped. They carry the first-order dynamic correction of every omitted
+    /// fixed-interface mode (the mode-acceleration term `Phi Lambda^{-2} Phi^T` of the
+    /// interior's response to boundary acceleration), so that a smaller modal basis
+    /// reaches a given accuracy at frequencies well below the omitted modes. The boundary
+    /// coordinates keep their meaning (the vectors are zero on the boundary rows);
+    /// [`CraigBampton::reduce_state`] stays an `M`-orthogonal projection. Returns the
+    /// number of vectors added; `M` and `K` are the matrices the reduction was built
+    /// with, and the reduced mass and stiffness are projected again.
+    pub fn add_residual_vectors(&mut self, m: &Sp, k: &Sp) -> Result<usize, FeError> {
+        let n = self.n_full();
+        check_square("CraigBampton::add_residual_vectors: M", m, n)?;
+        check_square("CraigBampton::add_residual_vectors: K", k, n)?;
+        let nb = self.n_boundary();
+        let interior: Vec<usize> = (0..n).filter(|&d| self.position[d].is_none()).collect();
+        let ni = interior.len();
+        if ni == 0 || nb == 0 {
+            return Ok(0);
+        }
+        let mut local = vec![usize::MAX; n];
+        for (l, &d) in interior.iter().enumerate() {
+            local[d] = l;
+        }
+        let ks = symmetric_part(k)?;
+        let kii = interior_block(ks.as_ref(), &interior, &local)?;
+        let llt = kii.sp_cholesky(Side::Lower).map_err(|_| FeError::Singular {
+            what: "interior stiffness K_ii",
+            index: 0,
+            hint: "the boundary DOFs do not restrain every rigid-body motion of the interior: retain more DOFs",
+        })?;
+        // right-hand sides: interior rows of M T_b
+        let mtb = sparse_times_dense(m, self.transformation.subcols(0, nb));
+        let mut rhs = Mat::<f64>::from_fn(ni, nb, |l, j| mtb[(interior[l], j)]);
+        llt.solve_in_place(rhs.as_mut());
+        // interior columns of T (full length, zero on the boundary rows) and their M products
+        let mut cols: Vec<Vec<f64>> =
+            (nb..self.n_reduced()).map(|j| (0..n).map(|i| self.transformation[(i, j)]).collect()).collect();
+        let m_of = |v: &[f64]| -> Vec<f64> {
+            let vm = Mat::<f64>::from_fn(n, 1, |i, _| v[i]);
+            let p = sparse_times_dense(m, vm.as_ref());
+            (0..n).map(|i| p[(i, 0)]).collect()
+        };
+        let mut mcols: Vec<Vec<f64>> = cols.iter().map(|c| m_of(c)).collect();
+        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+        let mut added = 0;
+        for j in 0..nb {
+            let mut v = vec![0.0; n];
+            for (l, &d) in interior.iter().enumerate() {
+                v[d] = rhs[(l, j)];
+            }
+            let norm0 = dot(&v, &m_of(&v)).sqrt();
+            if !(norm0 > 0.0 && norm0.is_finite()) {
+                continue;
+            }
+            for _ in 0..2 {
+                for (u, mu) in cols.iter().zip(&mcols) {
+                    let c = dot(mu, &v);
+                    for (vi, ui) in v.iter_mut().zip(u) {
+                        *vi -= c * ui;
+                    }
+                }
+            }
+            let mv = m_of(&v);
+            let norm = dot(&v, &mv).sqrt();
+            if norm.is_nan() || norm <= 1e-8 * norm0 {
+                continue;
+            }
+            v.iter_mut().for_each(|x| *x /= norm);
+            mcols.push(mv.into_iter().map(|x| x / norm).collect());
+            cols.push(v);
+            added += 1;
+        }
+        let r0 = self.n_reduced();
+        let mut t = Mat::<f64>::zeros(n, r0 + added);
+        for j in 0..r0 {
+            for i in 0..n {
+                t[(i, j)] = self.transformation[(i, j)];
+            }
+        }
+        for (q, c) in cols[cols.len() - added..].iter().enumerate() {
+            for i in 0..n {
+                t[(i, r0 + q)] = c[i];
+            }
+        }
+        self.transformation = t;
+        self.mass = self.project(m)?;
+        self.stiffness = self.project(k)?;
+        Ok(added)
+    }
+
     /// Number of full DOFs `n`.
     pub fn n_full(&self) -> usize {
         self.transformation.nrows()

@@ -337,3 +337,46 @@ fn reduce_state_keeps_the_boundary_values_and_inverts_the_expansion() {
     let ximax = xi.iter().fold(0.0f64, |a, v| a.max(v.abs()));
     assert!(eta_i > 1e-3 * ximax, "eta {eta_i:e} vs |x| {ximax:e}");
 }
+
+#[test]
+fn residual_vectors_are_m_orthonormal_interior_shapes_that_improve_the_modes() {
+    let n_el = 99;
+    let model = spindle_like(n_el).unwrap();
+    let s = model.assemble().unwrap();
+    let bnd = boundary(&model, n_el);
+    let full = natural_modes(&s.mass, &s.stiffness, 10).unwrap();
+    let plain = CraigBampton::new(&s.mass, &s.stiffness, &bnd, 10).unwrap();
+    let mut cb = plain.clone();
+    let added = cb.add_residual_vectors(&s.mass, &s.stiffness).unwrap();
+    // one per boundary DOF: the inertia loads of independent constraint modes are
+    // independent on this rotor
+    assert_eq!(added, bnd.len());
+    assert_eq!(cb.n_reduced(), bnd.len() + 10 + added);
+    let nb = bnd.len();
+    // zero on the boundary rows: the boundary coordinates keep their meaning
+    for &d in &bnd {
+        for j in nb..cb.n_reduced() {
+            assert_eq!(cb.transformation[(d, j)], 0.0);
+        }
+    }
+    // the interior columns are M-orthonormal (reduced mass block = I): two Gram-Schmidt
+    // passes leave round-off, measured ~1e-14
+    for i in nb..cb.n_reduced() {
+        for j in nb..cb.n_reduced() {
+            let e = cb.mass[(i, j)] - if i == j { 1.0 } else { 0.0 };
+            assert!(e.abs() < 1e-10, "({i}, {j}): {e:e}");
+        }
+    }
+    // a larger Ritz space containing the plain one: every frequency at least as close,
+    // and the highest of the ten checked (the slowest to converge) clearly closer
+    let err = |c: &CraigBampton| -> Vec<f64> {
+        let r = c.reduced_modes(10).unwrap();
+        (0..10).map(|j| (r.frequencies_hz[j] - full.frequencies_hz[j]) / full.frequencies_hz[j]).collect()
+    };
+    let (e0, e1) = (err(&plain), err(&cb));
+    eprintln!("plain {e0:?}\nresidual {e1:?}");
+    for j in 0..10 {
+        assert!(e1[j] <= e0[j] + 1e-10, "mode {j}: {} vs {}", e1[j], e0[j]);
+    }
+    assert!(e1[9] < 0.5 * e0[9], "{e1:?} vs {e0:?}");
+}

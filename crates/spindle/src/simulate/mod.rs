@@ -83,7 +83,7 @@ pub struct RunOptions {
 /// The integrator of a run.
 enum Engine {
     /// The full model, sparse.
-    Full(Integrator),
+    Full(Box<Integrator>),
     /// The reduced-order model, dense.
     Reduced(Box<DenseIntegrator>),
 }
@@ -205,7 +205,7 @@ impl Simulation {
             let integ = prepare::integrator(&sys, &structure, grid.dt, case.hht_alpha)?;
             let mut f0 = vec![0.0; n];
             fill_force(&f_pre, &unbalance, s_dir, w_abs, 0.0, &mut f0);
-            (Engine::Full(integ), x0, v0, f0)
+            (Engine::Full(Box::new(integ)), x0, v0, f0)
         } else {
             let outputs: Vec<usize> = taps.iter().map(|t| t.0).collect();
             let boundary = reduced::boundary(&sys, &unbalance, &outputs, &f_pre);
@@ -215,7 +215,7 @@ impl Simulation {
                 &boundary,
                 &f_pre,
                 &unbalance,
-                grid.dt,
+                (grid.dt, case.decimation),
                 case.hht_alpha,
                 opts.reduced_modes,
             )?;

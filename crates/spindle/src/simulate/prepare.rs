@@ -65,7 +65,10 @@ pub(super) struct Probe {
 }
 
 /// The case's points on the model: output probes, and unbalances (point, phase rad).
-pub(super) fn case_points(model: &Model, case: &CaseSpec) -> Result<(Vec<Probe>, Vec<(Point, f64)>)> {
+/// The unbalances' points with their phases (rad).
+pub(super) type UnbalancePoints = Vec<(Point, f64)>;
+
+pub(super) fn case_points(model: &Model, case: &CaseSpec) -> Result<(Vec<Probe>, UnbalancePoints)> {
     let mut probes = Vec::with_capacity(case.outputs.len());
     for (i, o) in case.outputs.iter().enumerate() {
         let at = model.point(&o.at, &format!("outputs[{i}].at")).map_err(crate::error::Error::Input)?;
@@ -185,10 +188,13 @@ pub(super) fn warnings(
     Ok(warnings)
 }
 
+/// `(alpha 1/s, beta s, fit frequencies Hz)`.
+pub(super) type RayleighFit = (f64, f64, Option<(f64, f64)>);
+
 /// Rayleigh damping of the time simulation: the model's, or the one that gives a modal
 /// ratio exactly at the first two flexible modes; `(alpha 1/s, beta s, fit frequencies
 /// Hz)`.
-pub(super) fn rayleigh(sys: &mut SpindleSystem, omega: f64) -> Result<(f64, f64, Option<(f64, f64)>)> {
+pub(super) fn rayleigh(sys: &mut SpindleSystem, omega: f64) -> Result<RayleighFit> {
     Ok(match sys.damping_model() {
         Damping::Rayleigh { alpha, beta } => (alpha, beta, None),
         Damping::Modal { ratio } => {
@@ -323,6 +329,9 @@ pub(super) fn start_state(
     Ok((x0, v0))
 }
 
+/// The probes' `(DOF or coordinate, quantity)`.
+pub(super) type Taps = Vec<(usize, Quantity)>;
+
 /// Where a column's value comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(super) enum Quantity {
@@ -343,7 +352,7 @@ pub(super) fn columns(
     probes: &[Probe],
     hist: &[usize],
     rows: usize,
-) -> Result<(Vec<String>, Vec<(usize, Quantity)>)> {
+) -> Result<(Vec<String>, Taps)> {
     let mut columns = vec!["t".to_string()];
     let mut taps = Vec::new();
     for p in probes {

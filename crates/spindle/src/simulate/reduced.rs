@@ -6,12 +6,23 @@
 //!   the unbalance DOFs, the output DOFs, and every DOF the preload springs load. The
 //!   first reduced coordinates are these DOFs' physical displacements, so the bearings,
 //!   the loads and the outputs act on the same numbers as in the full model.
-//! * Fixed-interface modes: every one below the cutoff [`cutoff_hz`], the rule being
-//!   `CUTOFF_FACTOR` times the highest frequency the time step resolves,
-//!   `1 / (MIN_STEPS_PER_PERIOD dt)` (10 kHz at dt = 10 us, so 30 kHz); above it Newmark's
-//!   period error exceeds 3 % and neither model represents the dynamics, and the
-//!   quasi-static part of the omitted modes is carried by the constraint modes. The
-//!   run's options may fix the count instead (convergence studies).
+//! * Fixed-interface modes: every one below the cutoff [`cutoff_hz`]. The highest
+//!   frequency of interest is the output's Nyquist frequency `f_N = 1 / (2 dt
+//!   decimation)` (25 kHz for the paper's cases): the envelope diagnosis may demodulate
+//!   any band below it, and the kurtogram does choose 12.5-25 kHz for the defect cases.
+//!   The reference, the full model under the trapezoidal rule, responds at `f` as the
+//!   continuous model does at the prewarped `tan(pi f dt) / (pi dt)` (the rule is the
+//!   bilinear transform): 31.8 kHz for 25 kHz at dt = 10 us. The cutoff is that image
+//!   (`CUTOFF_FACTOR` = 1): every mode inside the recorded band's image is kept.
+//! * Residual vectors: the interior's static response to the inertia of each constraint
+//!   mode ([`CraigBampton::add_residual_vectors`]), one per boundary DOF; they carry the
+//!   omitted modes to first order in `(f / f_mode)^2`. Measured on the outer-race case
+//!   (0.2 s, 12.5-25 kHz envelope band): without them a 30 kHz cutoff leaves the
+//!   envelope lines 6.6 % off and 65 kHz 0.4 %; with them 21 kHz gives 0.08 % and
+//!   32 kHz 0.03 %.
+//! * Without decimation `f_N` is the step's own Nyquist frequency, whose image is
+//!   infinite: every interior mode is kept, up to [`MAX_MODES`]. The run's options may
+//!   fix the count instead (convergence studies).
 //! * Matrices: the Galerkin projections `T^T M T`, `T^T K_s T` and, exactly at the run's
 //!   speed, `T^T (C_s + w G + alpha M + beta K_t) T`.
 //! * Start: the full model's static preloaded state plus its steady-state unbalance
@@ -28,18 +39,18 @@
 
 use faer::Mat;
 use fe_core::reduction::CraigBampton;
+
 use newmark::{DenseIntegrator, NewtonOptions};
 use serde::Serialize;
 
+use super::UnbalanceLoad;
 use super::prepare::{Structure, bearing_dofs, scheme, selection};
-use super::{MIN_STEPS_PER_PERIOD, UnbalanceLoad};
 use crate::error::{Result, solve};
 use crate::system::SpindleSystem;
 
-/// The cutoff of the fixed-interface modes is this multiple of the highest frequency the
-/// time step resolves (see the module documentation and the convergence test in
-/// `tests/reduced.rs`).
-pub const CUTOFF_FACTOR: f64 = 3.0;
+/// The cutoff of the fixed-interface modes is this multiple of the prewarped output
+/// Nyquist frequency (see the module documentation and the tests in `tests/reduced.rs`).
+pub const CUTOFF_FACTOR: f64 = 1.0;
 
 /// The reduced basis of a run, reported in the summary.
 #[derive(Debug, Clone, Serialize, PartialEq)]
@@ -48,18 +59,27 @@ pub struct ReducedBasis {
     pub boundary_dofs: usize,
     /// Fixed-interface modes kept.
     pub modes: usize,
-    /// Reduced coordinates in all (`boundary_dofs + modes`).
+    /// Residual (inertia-relief) vectors of the boundary, one per boundary DOF unless
+    /// dependent ([`CraigBampton::add_residual_vectors`]).
+    pub residual_vectors: usize,
+    /// Reduced coordinates in all (`boundary_dofs + modes + residual_vectors`).
     pub coordinates: usize,
-    /// Cutoff of the fixed-interface modes (Hz), `None` when the count was given.
+    /// Cutoff of the fixed-interface modes (Hz), `None` when the count was given or every
+    /// mode is kept.
     pub cutoff_hz: Option<f64>,
     /// Frequency of the highest fixed-interface mode kept (Hz), `None` if none.
     pub highest_mode_hz: Option<f64>,
 }
 
-/// The cutoff (Hz) of the fixed-interface modes at time step `dt` (s):
-/// `CUTOFF_FACTOR / (MIN_STEPS_PER_PERIOD dt)`.
-pub fn cutoff_hz(dt: f64) -> f64 {
-    CUTOFF_FACTOR / (MIN_STEPS_PER_PERIOD * dt)
+/// The cutoff (Hz) of the fixed-interface modes at time step `dt` (s) with output
+/// `decimation`: `CUTOFF_FACTOR tan(pi f_N dt) / (pi dt)`, `f_N = 1 / (2 dt decimation)`;
+/// infinite without decimation (keep every mode).
+pub fn cutoff_hz(dt: f64, decimation: usize) -> f64 {
+    if decimation <= 1 {
+        return f64::INFINITY;
+    }
+    let arg = std::f64::consts::PI / (2.0 * decimation as f64);
+    CUTOFF_FACTOR * arg.tan() / (std::f64::consts::PI * dt)
 }
 
 /// Upper bound on the fixed-interface modes kept by the cutoff rule: beyond a few hundred
@@ -112,17 +132,22 @@ pub(super) fn build(
     boundary: &[usize],
     f_pre: &[f64],
     unbalance: &[UnbalanceLoad],
-    dt: f64,
+    (dt, decimation): (f64, usize),
     hht_alpha: Option<f64>,
     modes: Option<usize>,
 ) -> Result<ReducedModel> {
     let lin = &st.lin;
-    let cutoff = cutoff_hz(dt);
+    let cutoff = cutoff_hz(dt, decimation);
+    let n_interior = lin.m.nrows() - boundary.len();
     let cb = match modes {
         Some(m) => CraigBampton::new(&lin.m, &lin.k, boundary, m),
+        None if cutoff.is_infinite() => CraigBampton::new(&lin.m, &lin.k, boundary, MAX_MODES.min(n_interior)),
         None => CraigBampton::with_cutoff(&lin.m, &lin.k, boundary, cutoff, MAX_MODES),
     }
     .map_err(|e| solve!("the Craig-Bampton reduction of the structure: {e}"))?;
+    let mut cb = cb;
+    // the modes are counted before the residual vectors join the interior columns
+    let n_residual = cb.add_residual_vectors(&lin.m, &lin.k)?;
     let c = cb.project(&st.c)?;
     let r = cb.n_reduced();
     let coord = |d: usize| cb.boundary_coordinate(d).expect("every bearing DOF is a boundary DOF");
@@ -150,8 +175,9 @@ pub(super) fn build(
     let info = ReducedBasis {
         boundary_dofs: cb.n_boundary(),
         modes: f.len(),
+        residual_vectors: n_residual,
         coordinates: r,
-        cutoff_hz: modes.is_none().then_some(cutoff),
+        cutoff_hz: (modes.is_none() && cutoff.is_finite()).then_some(cutoff),
         highest_mode_hz: f.last().copied(),
     };
     Ok(ReducedModel { integ, cb, info })
