@@ -1,15 +1,21 @@
-//! Criterion benchmarks of the spindle time simulation: the cost of one Newmark step of
-//! the paper's outer-race case (reference spindle, four Jones bearings, 1 mm outer-race
-//! defect on B1, 1000 rpm, dt = 10 us), and of preparing a run (static preloaded
-//! equilibrium, one factorisation, steady-state start).
+//! Criterion benchmarks of the spindle time simulation: one Newmark step of the paper's
+//! outer-race case (reference spindle, four Jones bearings, 1 mm outer-race defect on
+//! B1, 1000 rpm, dt = 10 us) on the reduced-order model (the default) and on the full
+//! 540-DOF model, preparing a run (static preloaded equilibrium, reduction or
+//! factorisation, steady-state start), and 20 000 steps of a linear 200-DOF spindle
+//! (`fe_core::testing::spindle_like(39)` at 10 000 rpm with 2 % Rayleigh-like damping).
 //!
 //! Steps per second = 1 / (time per step); the real-time factor at dt = 10 us is
-//! 1e-5 s x steps per second.
+//! 1e-5 s x steps per second. `cargo xtask bench` reads the estimates into its table.
 #![allow(missing_docs)]
 
+use std::hint::black_box;
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use fe_core::sparse::add;
+use newmark::{Integrator, NewmarkParams, NewtonOptions, NoNonlinearity, Selection};
 use spindle_dynamics::catalogue::Catalogue;
 use spindle_dynamics::simulate::{CaseSpec, RunOptions, Simulation};
 
@@ -21,20 +27,74 @@ fn bench_step(c: &mut Criterion) {
     let path = case_path();
     let case = CaseSpec::load(&path).expect("case file");
     let cat = Catalogue::builtin();
-    // long enough that the benchmark never reaches the end of the run
-    let opts = RunOptions { duration: Some(100.0), ..Default::default() };
-    let mut sim = Simulation::new(&case, &path, &cat, &opts).expect("prepare");
     let mut g = c.benchmark_group("simulate");
-    g.bench_function("outer_1mm_step_dt10us", |b| b.iter(|| sim.step().expect("step")));
+    for (name, full) in [("outer_1mm_step_dt10us", false), ("outer_1mm_step_dt10us_full", true)] {
+        // long enough that the benchmark never reaches the end of the run
+        let opts = RunOptions { duration: Some(100.0), full, ..Default::default() };
+        let mut sim = Simulation::new(&case, &path, &cat, &opts).expect("prepare");
+        g.bench_function(name, |b| b.iter(|| sim.step().expect("step")));
+    }
     g.sample_size(10);
-    g.bench_function("outer_1mm_prepare", |b| {
+    for (name, full) in [("outer_1mm_prepare", false), ("outer_1mm_prepare_full", true)] {
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let opts = RunOptions { duration: Some(0.01), full, ..Default::default() };
+                Simulation::new(&case, &path, &cat, &opts).expect("prepare")
+            })
+        });
+    }
+    g.finish();
+}
+
+fn bench_linear(c: &mut Criterion) {
+    let model = fe_core::testing::spindle_like(39).expect("model");
+    let s = model.assemble().expect("assemble");
+    let n = model.n_dof();
+    assert_eq!(n, 200);
+    let lin = s.at_speed(10_000.0 * std::f64::consts::PI / 30.0, false);
+    // Rayleigh damping of about 2 % between 1 and 5 kHz
+    let (w1, w2) = (2.0 * std::f64::consts::PI * 1e3, 2.0 * std::f64::consts::PI * 5e3);
+    let (alpha, beta) = (2.0 * 0.02 * w1 * w2 / (w1 + w2), 2.0 * 0.02 / (w1 + w2));
+    let cmat = add(&[(1.0, &lin.c), (alpha, &lin.m), (beta, &lin.k)]).expect("damping");
+    let mut int = Integrator::new(
+        &lin.m,
+        &cmat,
+        &lin.k,
+        Selection::empty(n),
+        1e-5,
+        NewmarkParams::average_acceleration(),
+        NewtonOptions::default(),
+    )
+    .expect("integrator");
+    let zero = vec![0.0; n];
+    let st0 = int.initial_state(&zero, &zero, 0.0, &zero, &mut NoNonlinearity).expect("state");
+    let nose_y = model.dof_index(0, fe_core::Dof::Uy).expect("nose");
+    let nose_z = model.dof_index(0, fe_core::Dof::Uz).expect("nose");
+    let mut g = c.benchmark_group("linear");
+    g.sample_size(10);
+    g.bench_function("spindle_200dof_20000_steps", |b| {
         b.iter(|| {
-            Simulation::new(&case, &path, &cat, &RunOptions { duration: Some(0.01), ..Default::default() })
-                .expect("prepare")
+            let mut st = st0.clone();
+            let w = 1000.0 * std::f64::consts::PI / 30.0;
+            let stats = int.run(
+                &mut st,
+                20_000,
+                2,
+                |t, f| {
+                    f[nose_y] = 300.0 * (w * t).cos();
+                    f[nose_z] = 300.0 * (w * t).sin();
+                },
+                &mut NoNonlinearity,
+                |s| {
+                    black_box(s.x[nose_y]);
+                    ControlFlow::Continue(())
+                },
+            );
+            black_box(stats.expect("run"))
         })
     });
     g.finish();
 }
 
-criterion_group!(benches, bench_step);
+criterion_group!(benches, bench_step, bench_linear);
 criterion_main!(benches);

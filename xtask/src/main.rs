@@ -1,11 +1,14 @@
 //! Project automation: `cargo xtask validate [--quick] [--out DIR]` runs every
 //! verification case and the paper's study and prints a pass/fail table (exit code 1 on
-//! any failure); `cargo xtask bench` runs the criterion benchmarks.
+//! any failure); `cargo xtask bench [--no-criterion] [--runs N]` runs the criterion
+//! benchmarks behind the performance targets, times the whole `spindle simulate` process,
+//! and prints the table of targets and measurements.
 #![allow(missing_docs)]
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+mod bench;
 mod validate;
 
 fn project_root() -> PathBuf {
@@ -14,7 +17,7 @@ fn project_root() -> PathBuf {
 
 fn usage() -> ExitCode {
     eprintln!(
-        "usage: cargo xtask validate [--quick] [--only GROUP] [--out DIR]\n       cargo xtask bench [CRITERION ARGS...]"
+        "usage: cargo xtask validate [--quick] [--only GROUP] [--out DIR]\n       cargo xtask bench [--no-criterion] [--runs N] [CRITERION ARGS...]"
     );
     ExitCode::from(2)
 }
@@ -39,17 +42,7 @@ fn main() -> ExitCode {
             }
             validate::run(&mut ctx)
         }
-        "bench" => {
-            let status = std::process::Command::new(env!("CARGO"))
-                .current_dir(project_root())
-                .args(["bench", "-p", "spindle-benches", "--"])
-                .args(&args[1..])
-                .status();
-            match status {
-                Ok(s) if s.success() => ExitCode::SUCCESS,
-                _ => ExitCode::FAILURE,
-            }
-        }
+        "bench" => bench::run(project_root(), &args[1..]),
         _ => usage(),
     }
 }
