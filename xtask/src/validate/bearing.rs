@@ -137,8 +137,8 @@ fn hertz(f: &Fixtures, rows: &mut Vec<Row>) -> anyhow::Result<()> {
 fn zero_speed_closed_form(f: &Fixtures, rows: &mut Vec<Row>) -> anyhow::Result<()> {
     let Fixtures { b10, .. } = f;
     for xi in [5e-6, 10e-6] {
-        let out = eval(&b10, [xi, 0.0, 0.0, 0.0, 0.0], op(0.0, 0.0), &[])?;
-        let p = pure_axial(&b10, xi);
+        let out = eval(b10, [xi, 0.0, 0.0, 0.0, 0.0], op(0.0, 0.0), &[])?;
+        let p = pure_axial(b10, xi);
         rows.push(Row::rel(
             format!("B7010C 0 rpm, {:.0} um axial: K_xx (N/m) vs series-Hertz closed form", xi * 1e6),
             out.stiffness[0][0],
@@ -176,7 +176,7 @@ fn analytic_tangent_vs_finite_differences(f: &Fixtures, rows: &mut Vec<Row>) -> 
             w < 1e-5,
         ));
     }
-    let b10o = Bearing::new(&t10, 1.0, RaceControl::Outer)?;
+    let b10o = Bearing::new(t10, 1.0, RaceControl::Outer)?;
     let w = max_fd_error(&b10o, d, op(20000.0, 0.13), &[])?;
     rows.push(Row::check(
         "B7010C 20000 rpm outer-race control: analytic tangent vs central differences",
@@ -191,9 +191,9 @@ fn analytic_tangent_vs_finite_differences(f: &Fixtures, rows: &mut Vec<Row>) -> 
 fn arrangement_symmetry(f: &Fixtures, rows: &mut Vec<Row>) -> anyhow::Result<()> {
     let d = TANGENT_STATE;
     let Fixtures { t10, b10, .. } = f;
-    let bm = Bearing::new(&t10, -1.0, RaceControl::Both)?;
+    let bm = Bearing::new(t10, -1.0, RaceControl::Both)?;
     let dm = [-d[0], d[1], d[2], -d[3], -d[4]];
-    let a = eval(&b10, d, op(18000.0, 0.3), &[])?;
+    let a = eval(b10, d, op(18000.0, 0.3), &[])?;
     let c = eval(&bm, dm, op(18000.0, 0.3), &[])?;
     let mirror = [-1.0, 1.0, 1.0, -1.0, -1.0];
     let err = (0..5).map(|i| (a.force[i] - mirror[i] * c.force[i]).abs()).fold(0.0, f64::max) / a.force[0].abs();
@@ -209,7 +209,7 @@ fn arrangement_symmetry(f: &Fixtures, rows: &mut Vec<Row>) -> anyhow::Result<()>
         let mut krr = 0.0;
         let mut kyy = 0.0;
         for (sign, x) in [(pattern.0, -spacing / 2.0), (pattern.1, spacing / 2.0)] {
-            let b = Bearing::new(&t10, sign, RaceControl::Both)?;
+            let b = Bearing::new(t10, sign, RaceControl::Both)?;
             let out = eval(&b, [sign * 10e-6, 0.0, 0.0, 0.0, 0.0], op(1000.0, 0.0), &[])?;
             let k = out.stiffness;
             // rot_z at the pair centre: uy = x rot_z at the bearing
@@ -234,14 +234,14 @@ fn stiffness_vs_speed_at_the_paper_s_preloads(f: &Fixtures, rows: &mut Vec<Row>)
     let Fixtures { b10, b07, .. } = f;
     let speeds: Vec<f64> = (0..=8).map(|i| 2500.0 * i as f64).collect();
     let k10: Vec<f64> =
-        speeds.iter().map(|&n| mean_kyy(&b10, [10e-6, 0.0, 0.0, 0.0, 0.0], n)).collect::<anyhow::Result<_>>()?;
+        speeds.iter().map(|&n| mean_kyy(b10, [10e-6, 0.0, 0.0, 0.0, 0.0], n)).collect::<anyhow::Result<_>>()?;
     let k07: Vec<f64> = speeds
         .iter()
         .map(|&n| -> anyhow::Result<f64> {
             let mut st = b07.new_state();
-            let mut out = BearingOutput::new(&b07);
-            let ux = solve_axial_displacement(&b07, 250.0, [0.0; 4], &op(n, 0.0), &[], &mut st, &mut out)?;
-            mean_kyy(&b07, [ux, 0.0, 0.0, 0.0, 0.0], n)
+            let mut out = BearingOutput::new(b07);
+            let ux = solve_axial_displacement(b07, 250.0, [0.0; 4], &op(n, 0.0), &[], &mut st, &mut out)?;
+            mean_kyy(b07, [ux, 0.0, 0.0, 0.0, 0.0], n)
         })
         .collect::<anyhow::Result<_>>()?;
     let fmt = |k: &[f64]| k.iter().map(|x| format!("{x:.3e}")).collect::<Vec<_>>().join(", ");
@@ -265,7 +265,7 @@ fn stiffness_vs_speed_at_the_paper_s_preloads(f: &Fixtures, rows: &mut Vec<Row>)
 fn gyroscopic_moment_effect_info(f: &Fixtures, rows: &mut Vec<Row>) -> anyhow::Result<()> {
     let Fixtures { b10, .. } = f;
     let bg = b10.clone().with_gyroscopic_moment(false);
-    let with = eval(&b10, [10e-6, 0.0, 0.0, 0.0, 0.0], op(20000.0, 0.0), &[])?;
+    let with = eval(b10, [10e-6, 0.0, 0.0, 0.0, 0.0], op(20000.0, 0.0), &[])?;
     let without = eval(&bg, [10e-6, 0.0, 0.0, 0.0, 0.0], op(20000.0, 0.0), &[])?;
     let df = with.force[0] / without.force[0] - 1.0;
     let dk = with.stiffness[1][1] / without.stiffness[1][1] - 1.0;
@@ -291,7 +291,7 @@ fn fault_frequencies(f: &Fixtures, rows: &mut Vec<Row>) -> anyhow::Result<()> {
     rows.push(Row::rel("B7010C 1000 rpm BPFO (Hz), nominal 15 deg, Table 1", f.bpfo, 155.5, 0.1 / 155.5));
     rows.push(Row::rel("B7010C 1000 rpm BPFI (Hz), nominal 15 deg, Table 1", f.bpfi, 194.5, 0.1 / 194.5));
     for (label, xi) in [("10 um", 10e-6), ("5 um", 5e-6)] {
-        let out = eval(&b10, [xi, 0.0, 0.0, 0.0, 0.0], op(1000.0, 0.0), &[])?;
+        let out = eval(b10, [xi, 0.0, 0.0, 0.0, 0.0], op(1000.0, 0.0), &[])?;
         let a = out.mean_contact_angle().unwrap_or(b10.contact_angle());
         let fo = b10.kinematics_at(a).frequencies(1000.0 / 60.0);
         rows.push(Row::check(
@@ -309,8 +309,8 @@ fn defect(f: &Fixtures, rows: &mut Vec<Row>) -> anyhow::Result<()> {
     let Fixtures { b10, .. } = f;
     let r_o = b10.race_radius(Race::Outer);
     let defect = Defect { race: Race::Outer, position: -0.5e-3 / r_o, length: 1e-3, depth: 0.5e-3 };
-    let healthy = eval(&b10, [10e-6, 0.0, 0.0, 0.0, 0.0], op(1000.0, 0.0), &[])?;
-    let damaged = eval(&b10, [10e-6, 0.0, 0.0, 0.0, 0.0], op(1000.0, 0.0), &[defect])?;
+    let healthy = eval(b10, [10e-6, 0.0, 0.0, 0.0, 0.0], op(1000.0, 0.0), &[])?;
+    let damaged = eval(b10, [10e-6, 0.0, 0.0, 0.0, 0.0], op(1000.0, 0.0), &[defect])?;
     rows.push(Row::check(
         "B7010C 10 um 1000 rpm: K_yy with a ball at the middle of a 1 mm outer defect (on +y)",
         format!(
@@ -322,7 +322,7 @@ fn defect(f: &Fixtures, rows: &mut Vec<Row>) -> anyhow::Result<()> {
         "lower than healthy",
         damaged.stiffness[1][1] < healthy.stiffness[1][1],
     ));
-    let w = max_fd_error(&b10, [10e-6, 1e-6, 0.0, 0.0, 0.0], op(1000.0, 0.02), &[defect])?;
+    let w = max_fd_error(b10, [10e-6, 1e-6, 0.0, 0.0, 0.0], op(1000.0, 0.02), &[defect])?;
     rows.push(Row::check(
         "B7010C with a ball in the defect: analytic tangent vs central differences",
         format!("{w:.2e}"),
@@ -335,8 +335,8 @@ fn defect(f: &Fixtures, rows: &mut Vec<Row>) -> anyhow::Result<()> {
 /// Rows: the paper's stiffness level (information).
 fn the_paper_s_stiffness_level_info(f: &Fixtures, rows: &mut Vec<Row>) -> anyhow::Result<()> {
     let Fixtures { b10, .. } = f;
-    let k_10 = mean_kyy(&b10, [10e-6, 0.0, 0.0, 0.0, 0.0], 1000.0)?;
-    let k_5 = mean_kyy(&b10, [5e-6, 0.0, 0.0, 0.0, 0.0], 1000.0)?;
+    let k_10 = mean_kyy(b10, [10e-6, 0.0, 0.0, 0.0, 0.0], 1000.0)?;
+    let k_5 = mean_kyy(b10, [5e-6, 0.0, 0.0, 0.0, 0.0], 1000.0)?;
     rows.push(Row::check(
         "B7010C 1000 rpm radial stiffness K_yy: 10 um per bearing / 5 um (10 um per pair)",
         format!("{k_10:.4e} / {k_5:.4e} N/m"),
@@ -347,14 +347,14 @@ fn the_paper_s_stiffness_level_info(f: &Fixtures, rows: &mut Vec<Row>) -> anyhow
     let (mut lo, mut hi) = (0.05e-6, 10e-6);
     for _ in 0..50 {
         let mid = 0.5 * (lo + hi);
-        if mean_kyy(&b10, [mid, 0.0, 0.0, 0.0, 0.0], 1000.0)? < 1.15e8 {
+        if mean_kyy(b10, [mid, 0.0, 0.0, 0.0, 0.0], 1000.0)? < 1.15e8 {
             lo = mid;
         } else {
             hi = mid;
         }
     }
     let xi = 0.5 * (lo + hi);
-    let fa = eval(&b10, [xi, 0.0, 0.0, 0.0, 0.0], op(1000.0, 0.0), &[])?.force[0];
+    let fa = eval(b10, [xi, 0.0, 0.0, 0.0, 0.0], op(1000.0, 0.0), &[])?.force[0];
     rows.push(Row::info(
         "B7010C 1000 rpm: axial displacement giving K_yy = 1.15e8 N/m (paper Fig. 10 level)",
         format!("{:.3} um (axial force {:.1} N)", xi * 1e6, fa),

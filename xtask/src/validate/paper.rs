@@ -270,7 +270,7 @@ fn diagnosis_rows(
     let mut d_full = None;
     for &dur in DIAGNOSIS_DURATIONS.iter().filter(|&&d| d <= s.duration + 0.5 / fs) {
         let n = ((dur * fs).round() as usize).min(acc.len());
-        let d = diag::identify(&acc[..n], fs, &geom, fr, &opts)?;
+        let d = diag::identify(&acc[..n], fs, geom, fr, &opts)?;
         // A measured-looking 0.2 s record of the combined case loses the inner race's
         // sidebands (fi - 2fr lies 1.1 bins from BPFO at df = 5 Hz, slip smears
         // fi + 2fr): it is found by its carrier comb beside the outer race (diag's
@@ -313,7 +313,7 @@ fn stiffness_rows(
     let fr = ff.shaft;
     // ---- stiffness history ---------------------------------------------------------
     let (kmin, kmax) = kyy.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
-    let drops = drop_times(&t, &kyy);
+    let drops = drop_times(t, kyy);
     let period =
         if drops.len() > 2 { (drops[drops.len() - 1] - drops[0]) / (drops.len() - 1) as f64 } else { f64::NAN };
     match name {
@@ -325,7 +325,7 @@ fn stiffness_rows(
                     .consistency(),
             );
             // the harmonic-sum estimate resolves ~df/10 = 0.5 Hz at 0.2 s: 0.5 %
-            let rate = pulse_rate(&t, &kyy, 50.0, 400.0);
+            let rate = pulse_rate(t, kyy, 50.0, 400.0);
             rows.push(
                 Row::rel("outer: B1 stiffness pulse rate, harmonic sum (Hz) vs BPFO", rate, ff.bpfo, 5e-3)
                     .consistency(),
@@ -340,13 +340,13 @@ fn stiffness_rows(
             // the drops are modulated by the defect's turning azimuth (k_yy sees a drop
             // at azimuth phi as cos^2 phi): counting misses the shallow ones, the
             // harmonic sum does not (resolution df/10 = 0.5 Hz at 0.2 s: 0.5 %)
-            let rate = pulse_rate(&t, &kyy, 50.0, 400.0);
+            let rate = pulse_rate(t, kyy, 50.0, 400.0);
             rows.push(
                 Row::rel("inner: B1 stiffness pulse rate, harmonic sum (Hz) vs BPFI", rate, ff.bpfi, 5e-3)
                     .consistency(),
             );
             // the drop depth changes with the defect's position in the rotating load
-            let depths = drop_depths(&t, &kyy, &drops);
+            let depths = drop_depths(t, kyy, &drops);
             let (dmin, dmax) = depths.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
             rows.push(Row::check(
                 "inner: B1 stiffness drops vary with the rotating load",
@@ -356,7 +356,7 @@ fn stiffness_rows(
             ));
         }
         "healthy" => {
-            let spec = diag::amplitude_spectrum(&acc, fs, Window::Hann, true)?;
+            let spec = diag::amplitude_spectrum(acc, fs, Window::Hann, true)?;
             let peak = spec.peaks(1, 2.0, 0.5 * fs).first().copied();
             let f_peak = peak.map_or(f64::NAN, |p| p.hz);
             // the unbalance line dominates; resolution fs/N (2-5 Hz)

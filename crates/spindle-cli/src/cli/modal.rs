@@ -154,6 +154,9 @@ fn normalised(mut b: Vec<BeamShape>) -> Vec<BeamShape> {
     b
 }
 
+/// One displacement component of a beam shape.
+type Component = fn(&BeamShape) -> &Vec<f64>;
+
 /// Draws the first (up to five distinct) undamped mode shapes along the shaft: the
 /// dominant translation (uy, uz or ux, whichever moves most) against x, each scaled to
 /// a largest value of 1 on the shaft. Of a pair of equal frequencies (the y and z
@@ -172,7 +175,7 @@ pub fn plot(r: &ModalReport, path: &std::path::Path) -> Result<()> {
         // the component with the largest excursion over all beams
         let amp =
             |f: fn(&BeamShape) -> &Vec<f64>| shape.iter().flat_map(|b| f(b).iter()).fold(0.0f64, |a, v| a.max(v.abs()));
-        let comps: [(fn(&BeamShape) -> &Vec<f64>, &str); 3] = [(|b| &b.uy, "uy"), (|b| &b.uz, "uz"), (|b| &b.ux, "ux")];
+        let comps: [(Component, &str); 3] = [(|b| &b.uy, "uy"), (|b| &b.uz, "uz"), (|b| &b.ux, "ux")];
         let (pick, name) = comps.iter().copied().max_by(|a, b| amp(a.0).total_cmp(&amp(b.0))).unwrap_or(comps[0]);
         for b in shape.iter().filter(|b| b.beam == "shaft" || shape.len() == 1) {
             x.extend(b.x.iter().map(|v| v * 1e3));
