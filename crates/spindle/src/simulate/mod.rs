@@ -172,18 +172,7 @@ impl Simulation {
         let hist: Vec<usize> = (case.stiffness_history.iter().enumerate())
             .map(|(i, n)| prepare::bearing_index(&sys, n, &format!("stiffness_history[{i}]")))
             .collect::<Result<_>>()?;
-        let unbalance: Vec<UnbalanceLoad> = (case.unbalance.iter().zip(&unb_points))
-            .map(|(u, (p, phase))| {
-                let force =
-                    u.force.unwrap_or_else(|| u.mass.unwrap_or(0.0) * u.eccentricity.unwrap_or(0.0) * w_abs * w_abs);
-                Ok(UnbalanceLoad {
-                    dof_y: sys.dof(p, fe_core::Dof::Uy)?,
-                    dof_z: sys.dof(p, fe_core::Dof::Uz)?,
-                    force,
-                    phase: *phase,
-                })
-            })
-            .collect::<Result<_>>()?;
+        let unbalance = unbalance_loads(&sys, case, &unb_points, w_abs)?;
 
         let st = sys.solve_static(omega)?;
         let mats = sys.fe.assemble()?;
@@ -220,7 +209,10 @@ impl Simulation {
                 opts.reduced_modes,
             )?;
             for t in &mut taps {
-                t.0 = rm.cb.boundary_coordinate(t.0).expect("the output DOFs are boundary DOFs");
+                // the outputs are boundary DOFs (reduced::boundary), hence coordinates
+                t.0 = rm.cb.boundary_coordinate(t.0).ok_or_else(|| {
+                    crate::error::Error::Solve(format!("output DOF {} is not a reduced coordinate", t.0))
+                })?;
             }
             let q0 = rm.cb.reduce_state(&structure.lin.m, &x0)?;
             let qv0 = rm.cb.reduce_state(&structure.lin.m, &v0)?;
@@ -255,13 +247,7 @@ impl Simulation {
             done: 0,
             data: Vec::with_capacity((grid.nsteps / case.decimation + 1) * columns.len()),
             columns,
-            defects_hint: case
-                .defects
-                .iter()
-                .enumerate()
-                .map(|(i, d)| format!("defects[{i}] ({} m on {})", d.length, d.bearing))
-                .collect::<Vec<_>>()
-                .join(", "),
+            defects_hint: defects_hint(case),
             iters: 0,
             max_it: 0,
             max_res: 0.0,
@@ -374,6 +360,35 @@ impl Simulation {
         summary.real_time_factor = self.done as f64 * summary.dt / self.run_time.max(1e-12);
         Ok(Response { columns: self.columns, data: self.data, summary })
     }
+}
+
+/// The unbalance forces on the model's DOFs: the given force, or `m e w^2`.
+fn unbalance_loads(
+    sys: &SpindleSystem,
+    case: &CaseSpec,
+    points: &[(crate::model::Point, f64)],
+    w_abs: f64,
+) -> Result<Vec<UnbalanceLoad>> {
+    (case.unbalance.iter().zip(points))
+        .map(|(u, (p, phase))| {
+            let force =
+                u.force.unwrap_or_else(|| u.mass.unwrap_or(0.0) * u.eccentricity.unwrap_or(0.0) * w_abs * w_abs);
+            Ok(UnbalanceLoad {
+                dof_y: sys.dof(p, fe_core::Dof::Uy)?,
+                dof_z: sys.dof(p, fe_core::Dof::Uz)?,
+                force,
+                phase: *phase,
+            })
+        })
+        .collect()
+}
+
+/// The case's defects, named for the errors of the ball equilibria.
+fn defects_hint(case: &CaseSpec) -> String {
+    (case.defects.iter().enumerate())
+        .map(|(i, d)| format!("defects[{i}] ({} m on {})", d.length, d.bearing))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// What the summary needs to know of the run.
