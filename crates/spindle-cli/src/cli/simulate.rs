@@ -1,13 +1,15 @@
-//! `spindle simulate CASE [--out DIR] [--duration S] [--dt S] [--full] [--quiet]`.
+//! `spindle simulate CASE [--out DIR] [--duration S] [--dt S] [--full] [--quiet]
+//! [--plot FILE]`.
 
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use anyhow::Result;
+use anyhow::{Result, anyhow};
 
 use super::common::load_catalogue;
+use bearing_jones::Race;
 use serde::Serialize;
-use spindle_dynamics::simulate::{CaseSpec, RunOptions, Simulation, Summary, write_outputs};
+use spindle_dynamics::simulate::{CaseSpec, Response, RunOptions, Simulation, Summary, write_outputs};
 
 /// Arguments of `spindle simulate`.
 #[derive(clap::Args)]
@@ -35,6 +37,10 @@ pub struct Args {
     /// Print the run's summary as JSON on stdout.
     #[arg(long)]
     pub json: bool,
+    /// Draw the time traces, the orbit of the first output point and a bearing's
+    /// stiffness history into this figure (.png or .svg).
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
 }
 
 /// What `spindle simulate --json` prints: the run's summary (as in `summary.json`) and
@@ -55,6 +61,9 @@ pub fn report(args: &Args) -> Result<SimulateReport> {
 /// Runs the case with an optional progress callback and writes its outputs; prints
 /// the input warnings on stderr.
 fn execute(args: &Args, progress: Option<Box<dyn FnMut(f64)>>) -> Result<SimulateReport> {
+    if let Some(p) = &args.plot {
+        spindle_plot::check_path(p)?;
+    }
     let case = CaseSpec::load(&args.case)?;
     let cat = load_catalogue(args.catalogue.as_deref())?;
     let opts = RunOptions { duration: args.duration, dt: args.dt, full: args.full, ..Default::default() };
@@ -63,7 +72,11 @@ fn execute(args: &Args, progress: Option<Box<dyn FnMut(f64)>>) -> Result<Simulat
         eprintln!("warning: {w}");
     }
     let resp = sim.run(progress)?;
-    let files = write_outputs(&resp, &args.out)?;
+    let mut files = write_outputs(&resp, &args.out)?;
+    if let Some(p) = &args.plot {
+        plot(&resp, &case, p)?;
+        files.push(p.clone());
+    }
     Ok(SimulateReport { summary: resp.summary, files })
 }
 
@@ -109,4 +122,183 @@ pub fn run(args: Args) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// Most curves in a time-trace panel.
+const MAX_TRACES: usize = 4;
+/// Most periods of the marked defect frequency shown in the stiffness panel: a longer
+/// record shows its last ones, so that single passages stay visible.
+const MAX_PERIODS: f64 = 25.0;
+
+/// A column name `POINT:DIR:KIND` split into its point, direction and kind.
+fn split_column(c: &str) -> Option<(&str, &str, &str)> {
+    let mut it = c.rsplitn(3, ':');
+    let (kind, dir, point) = (it.next()?, it.next()?, it.next()?);
+    Some((point, dir, kind))
+}
+
+/// The translational output columns of one kind (`disp`, `acc`), at most [`MAX_TRACES`],
+/// each scaled by `scale`.
+fn traces(resp: &Response, kind: &str, scale: f64) -> Vec<(String, Vec<f64>)> {
+    resp.columns
+        .iter()
+        .filter(|c| split_column(c).is_some_and(|(_, d, k)| k == kind && matches!(d, "x" | "y" | "z")))
+        .take(MAX_TRACES)
+        .filter_map(|c| Some((c.clone(), resp.column(c)?.iter().map(|v| v * scale).collect())))
+        .collect()
+}
+
+/// The time (s) of a minimum of the component of `k(t)` at `f` (Hz): with
+/// `A e^{i theta} = sum (k - mean) e^{i 2 pi f t}`, that component is
+/// `|A| cos(2 pi f t - theta)`, smallest at `t = (theta + pi) / (2 pi f)`; returned in
+/// `[t_0, t_0 + 1/f)`. A dip repeating at period `1/f` lies on these minima.
+pub fn dip_phase(t: &[f64], k: &[f64], f: f64) -> f64 {
+    let mean = k.iter().sum::<f64>() / k.len().max(1) as f64;
+    let w = 2.0 * std::f64::consts::PI * f;
+    let (re, im) = t.iter().zip(k).fold((0.0, 0.0), |(re, im), (t, k)| {
+        let (s, c) = (w * t).sin_cos();
+        (re + (k - mean) * c, im + (k - mean) * s)
+    });
+    let t0 = t.first().copied().unwrap_or(0.0);
+    let tmin = (im.atan2(re) + std::f64::consts::PI) / w;
+    t0 + (tmin - t0).rem_euclid(1.0 / f)
+}
+
+/// The stiffness panel's data: the first `BEARING:kyy` column (N/um), the shown time
+/// window, and marker lines every period of BPFO (an outer-race defect, or no defect:
+/// the balls' passage) and of BPFI (an inner-race defect), on the minima of the
+/// stiffness's component at that frequency.
+fn stiffness_panel(resp: &Response, case: &CaseSpec, t: &[f64]) -> Option<StiffnessPanel> {
+    let col = resp.columns.iter().find(|c| c.ends_with(":kyy"))?;
+    let bearing = col.trim_end_matches(":kyy").to_string();
+    let k: Vec<f64> = resp.column(col)?.iter().map(|v| v * 1e-6).collect();
+    let ff = resp.summary.bearing_frequencies_hz.iter().find(|(n, _)| *n == bearing).map(|(_, f)| *f)?;
+    let races: Vec<Race> = case.defects.iter().filter(|d| d.bearing == bearing).map(|d| d.race).collect();
+    let mut families = Vec::new();
+    if races.is_empty() || races.contains(&Race::Outer) {
+        families.push(("BPFO", ff.bpfo));
+    }
+    if races.contains(&Race::Inner) {
+        families.push(("BPFI", ff.bpfi));
+    }
+    let (t0, t1) = (*t.first()?, *t.last()?);
+    let fmax = families.iter().map(|f| f.1).fold(0.0, f64::max);
+    let from = if fmax > 0.0 { (t1 - MAX_PERIODS / fmax).max(t0) } else { t0 };
+    let i0 = t.partition_point(|&v| v < from);
+    let mut markers = Vec::new();
+    for (name, f) in &families {
+        if !(*f > 0.0) {
+            continue;
+        }
+        let first = dip_phase(&t[i0..], &k[i0..], *f);
+        let n = ((t1 - first) * f).floor().max(0.0) as usize;
+        for j in 0..=n {
+            let label = if j == 0 { format!("1/{name} = {:.2} ms", 1e3 / f) } else { String::new() };
+            markers.push((first + j as f64 / f, label));
+        }
+    }
+    let title = format!(
+        "{bearing}: radial stiffness k_yy{}, lines every 1/{} on its dips",
+        if from > t0 { format!(", last {MAX_PERIODS:.0} periods") } else { String::new() },
+        families.iter().map(|f| f.0).collect::<Vec<_>>().join(" and 1/")
+    );
+    Some(StiffnessPanel { title, label: format!("{bearing} k_yy"), k, window: (from, t1), markers })
+}
+
+/// What [`stiffness_panel`] gives.
+struct StiffnessPanel {
+    title: String,
+    label: String,
+    /// Stiffness (N/um).
+    k: Vec<f64>,
+    /// Shown time window (s).
+    window: (f64, f64),
+    markers: Vec<(f64, String)>,
+}
+
+/// Draws the run into `path`: the translational accelerations (m/s^2) and displacements
+/// (um) of the output points against time, the orbit (z against y, um, equal scales) of
+/// the first point with both, and the first recorded bearing stiffness with the periods
+/// of its defect frequencies marked.
+pub fn plot(resp: &Response, case: &CaseSpec, path: &Path) -> Result<()> {
+    use spindle_plot::{Figure, Panel, Series};
+    let t = resp.column("t").ok_or_else(|| anyhow!("the signal table has no `t` column"))?;
+    let acc = traces(resp, "acc", 1.0);
+    let disp = traces(resp, "disp", 1e6);
+    let name = if case.name.is_empty() { case.model.clone() } else { case.name.clone() };
+    let titles = [format!("{name}: accelerations"), format!("{name}: displacements")];
+    let mut panels: Vec<Panel> = Vec::new();
+    for ((cols, title), y_label) in
+        [&acc, &disp].into_iter().zip(&titles).zip(["acceleration (m/s^2)", "displacement (um)"])
+    {
+        if cols.is_empty() {
+            continue;
+        }
+        let series = cols.iter().map(|(l, v)| Series { label: l, x: &t, y: v }).collect();
+        panels.push(Panel::Lines(Figure {
+            title,
+            x_label: "time (s)",
+            y_label,
+            series,
+            markers: Vec::new(),
+            log_y: false,
+            x_range: None,
+        }));
+    }
+    let orbit = disp.iter().find_map(|(c, y)| {
+        let (p, d, _) = split_column(c)?;
+        let z = disp.iter().find(|(c2, _)| split_column(c2).is_some_and(|(p2, d2, _)| p2 == p && d2 == "z"))?;
+        (d == "y").then(|| (format!("{name}: orbit of {p}, viewed from +x"), y, &z.1))
+    });
+    if let Some((title, y, z)) = &orbit {
+        panels.push(Panel::Orbit(Figure {
+            title,
+            x_label: "y displacement (um)",
+            y_label: "z displacement (um)",
+            series: vec![Series { label: "orbit", x: y, y: z }],
+            markers: Vec::new(),
+            log_y: false,
+            x_range: None,
+        }));
+    }
+    let stiff = stiffness_panel(resp, case, &t);
+    if let Some(s) = &stiff {
+        panels.push(Panel::Lines(Figure {
+            title: &s.title,
+            x_label: "time (s)",
+            y_label: "stiffness (N/um)",
+            series: vec![Series { label: &s.label, x: &t, y: &s.k }],
+            markers: s.markers.clone(),
+            log_y: false,
+            x_range: Some(s.window),
+        }));
+    }
+    if panels.is_empty() {
+        return Err(anyhow!("--plot: the case records no translational output and no stiffness history"));
+    }
+    spindle_plot::grid_plot(path, &panels, 2)?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dip_phase_finds_a_periodic_dip() {
+        // narrow dips (one sample wide) every 1/f from t = 3.3 ms, f = 150 Hz, sampled at
+        // 50 kHz: the fundamental's minimum lies on them to within the half-sample step
+        // of the dip position (10 us)
+        let (fs, f, t0) = (50_000.0, 150.0, 3.3e-3);
+        let t: Vec<f64> = (0..5000).map(|i| i as f64 / fs).collect();
+        let k: Vec<f64> = t
+            .iter()
+            .map(|&t| {
+                let ph = ((t - t0) * f).rem_euclid(1.0);
+                if ph.min(1.0 - ph) * fs / f < 0.5 { 0.5 } else { 1.0 }
+            })
+            .collect();
+        let d = dip_phase(&t, &k, f);
+        assert!((d - t0).abs() < 1.5 / fs, "{d} vs {t0}");
+    }
 }
