@@ -38,6 +38,8 @@ enum Command {
     Envelope(cli::envelope::Args),
     /// Amplitude spectrum of a signal.
     Spectrum(cli::spectrum::Args),
+    /// Fast kurtogram of a signal: spectral kurtosis per band, the best band.
+    Kurtogram(cli::kurtogram::Args),
 }
 
 /// Longest error message printed (bytes): longer ones are cut with an ellipsis.
@@ -111,6 +113,7 @@ fn main() {
         Command::Simulate(a) => cli::simulate::run(a),
         Command::Envelope(a) => cli::envelope::run(a),
         Command::Spectrum(a) => cli::spectrum::run(a),
+        Command::Kurtogram(a) => cli::kurtogram::run(a),
     };
     if let Err(e) = result {
         if is_broken_pipe(&e) {

@@ -25,8 +25,8 @@ const Y_LABEL_AREA: u32 = 95;
 const MARKER_ROW: f64 = 17.0;
 /// Font size of the marker labels (px).
 const MARKER_FONT: u32 = 13;
-/// Most rows of marker labels; beyond, labels may overlap.
-const MARKER_ROWS: usize = 4;
+/// Most rows of marker labels.
+const MARKER_ROWS: usize = 5;
 /// A trace of more points than this (x increasing) is drawn as pixel columns.
 const DENSE: usize = 900;
 
@@ -81,8 +81,9 @@ impl MarkerLabel {
 }
 
 /// Rows for the marker labels, greedily from the left: each label takes the first row
-/// in which it does not overlap the previous label (px, 6 px apart), else the row that
-/// ends first. Returns the labels (empty ones left out) and the number of rows.
+/// in which it does not overlap the previous label (px, 6 px apart); one that finds no
+/// free row among [`MARKER_ROWS`] is left out. Returns the labels placed (empty ones
+/// left out) and the number of rows.
 fn layout_markers(markers: &[(f64, String, f64)], x0: f64, x1: f64, pw: f64) -> (Vec<MarkerLabel>, usize) {
     let mut sorted: Vec<&(f64, String, f64)> =
         markers.iter().filter(|m| !m.1.is_empty() && m.0 >= x0 && m.0 <= x1).collect();
@@ -94,10 +95,8 @@ fn layout_markers(markers: &[(f64, String, f64)], x0: f64, x1: f64, pw: f64) -> 
         let px = (x - x0) / (x1 - x0) * pw;
         let left = px + 3.0 + width > pw;
         let (start, end) = if left { (px - 3.0 - width, px) } else { (px, px + 3.0 + width) };
-        let row = ends
-            .iter()
-            .position(|&e| e + 6.0 <= start)
-            .unwrap_or_else(|| (0..MARKER_ROWS).min_by(|&a, &b| ends[a].total_cmp(&ends[b])).unwrap_or(0));
+        // no free row: the line stays, its label is left out rather than overprinted
+        let Some(row) = ends.iter().position(|&e| e + 6.0 <= start) else { continue };
         ends[row] = ends[row].max(end);
         rows = rows.max(row + 1);
         out.push(MarkerLabel { x: *x, text: text.clone(), row, width: *width, left });
@@ -340,6 +339,10 @@ mod tests {
         let (l, rows) = layout_markers(&m, 0.0, 1.0, 1000.0);
         assert_eq!(rows, 3);
         assert_eq!(l.iter().map(|l| l.row).collect::<Vec<_>>(), [0, 1, 2, 0]);
+        // seven at the same place: five rows, two labels left out
+        let m: Vec<(f64, String, f64)> = (0..7).map(|i| (0.3, format!("m{i}"), 50.0)).collect();
+        let (l, rows) = layout_markers(&m, 0.0, 1.0, 1000.0);
+        assert_eq!((l.len(), rows), (MARKER_ROWS, MARKER_ROWS));
         // near the right edge a label is set left of its line
         let (l, _) = layout_markers(&[(0.99, "edge".into(), 50.0)], 0.0, 1.0, 1000.0);
         assert!(l[0].left);

@@ -49,16 +49,12 @@ pub(crate) fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, map: &Heat
         .y_label_area_size(70)
         .build_cartesian_2d(0.0..xmax, 0.0..n as f64)
         .map_err(pe)?;
-    let labels: Vec<String> = map.rows.iter().map(|r| r.0.clone()).collect();
     let xfmt = tick_format(0.0, xmax);
-    let yfmt = |v: &f64| {
-        let i = (n as f64 - v - 0.5).round();
-        if (0.0..n as f64).contains(&i) { labels[i as usize].clone() } else { String::new() }
-    };
     let mut mesh = chart.configure_mesh();
     mesh.disable_mesh().x_desc(map.x_label).y_desc(map.y_label).x_label_formatter(&xfmt);
-    // one tick per row, at its centre
-    mesh.y_labels(n.clamp(1, 30)).y_label_formatter(&yfmt).label_style(("sans-serif", 13)).draw().map_err(pe)?;
+    // the row labels are drawn below, one at each row's centre
+    mesh.y_label_formatter(&|_| String::new()).label_style(("sans-serif", 13)).draw().map_err(pe)?;
+    row_labels(&chart, &left, map)?;
     for (i, (_, cw, vals)) in map.rows.iter().enumerate() {
         // row 0 at the top
         let (y0, y1) = ((n - 1 - i) as f64, (n - i) as f64);
@@ -73,6 +69,29 @@ pub(crate) fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, map: &Heat
         mark_cell(&mut chart, n, *row, (*a, *b), label, xmax)?;
     }
     colour_bar(&bar, map.value_label, vlo, vhi)
+}
+
+/// The row labels left of the map, right-aligned at each row's centre (every second
+/// one when rows are closer than 16 px).
+fn row_labels<'a, DB: DrawingBackend + 'a>(
+    chart: &ChartContext<
+        'a,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    area: &DrawingArea<DB, Shift>,
+    map: &HeatMap,
+) -> Result<()> {
+    let n = map.rows.len();
+    let (_, ph) = chart.plotting_area().dim_in_pixel();
+    let step = if n > 0 && (ph as usize) < 16 * n { 2 } else { 1 };
+    let (ox, oy) = area.get_base_pixel();
+    let style = TextStyle::from(("sans-serif", 13).into_font()).pos(Pos::new(HPos::Right, VPos::Center));
+    for (i, (label, _, _)) in map.rows.iter().enumerate().step_by(step) {
+        let (x, y) = chart.backend_coord(&(0.0, (n - i) as f64 - 0.5));
+        area.draw(&Text::new(label.clone(), (x - ox - 6, y - oy), style.clone())).map_err(pe)?;
+    }
+    Ok(())
 }
 
 /// Outlines cell `(row, x from a to b)` in red, with `label` beside it on a white box.

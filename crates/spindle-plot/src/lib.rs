@@ -75,7 +75,7 @@ pub struct Figure<'a> {
     /// Curves.
     pub series: Vec<Series<'a>>,
     /// Vertical marker lines: position (x unit) and label (an empty label draws the
-    /// line only).
+    /// line only; a label that finds no free row in the headroom is left out).
     pub markers: Vec<(f64, String)>,
     /// Logarithmic y axis (non-positive values are left out).
     pub log_y: bool,

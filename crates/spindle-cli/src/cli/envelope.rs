@@ -69,7 +69,7 @@ pub struct Args {
     #[arg(long)]
     pub kurtogram_map: bool,
     /// Draw the envelope spectrum (fault-frequency markers and harmonics, the verdict in
-    /// the title) into this PNG file.
+    /// the title) into this figure (.png or .svg).
     #[arg(long)]
     pub plot: Option<std::path::PathBuf>,
 }
@@ -301,6 +301,9 @@ pub fn report(args: &Args) -> anyhow::Result<EnvelopeReport> {
 
 /// Runs `spindle envelope`.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if let Some(p) = &args.plot {
+        spindle_plot::check_path(p)?;
+    }
     let r = report(&args)?;
     if let Some(p) = &args.plot {
         plot(&r, p)?;
@@ -355,18 +358,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 }
 
 /// Draws the envelope spectrum from two bins up (the DC bin is the squared envelope's
-/// mean), up to 3.5 BPFI with a bearing (up to the band's width without), with the
-/// shaft rate, 1-3x BPFO, 1-3x BPFI and 2BSF marked and the verdict in the title.
+/// mean), up to 3.5 BPFI with a bearing (up to the band's width without), with FTF,
+/// the shaft rate, 1-3x BPFO, 1-3x BPFI and 2BSF marked and the verdict in the title.
 pub fn plot(r: &EnvelopeReport, path: &std::path::Path) -> anyhow::Result<()> {
     let c = &r.envelope_spectrum;
     let fmax = r.fault_frequencies_hz.map_or(f64::INFINITY, |f| 3.5 * f.bpfi);
     let fmax = fmax.min(c.frequency_hz.last().copied().unwrap_or(0.0));
     let mut markers = Vec::new();
     if let Some(f) = r.fault_frequencies_hz {
+        markers.push((f.ftf, "FTF".to_string()));
         markers.push((f.shaft, "fr".to_string()));
         for k in 1..=3 {
-            markers.push((k as f64 * f.bpfo, format!("{k}BPFO")));
-            markers.push((k as f64 * f.bpfi, format!("{k}BPFI")));
+            let n = if k == 1 { String::new() } else { k.to_string() };
+            markers.push((k as f64 * f.bpfo, format!("{n}BPFO")));
+            markers.push((k as f64 * f.bpfi, format!("{n}BPFI")));
         }
         markers.push((f.two_bsf, "2BSF".to_string()));
         markers.retain(|m| m.0 <= fmax);
@@ -378,7 +383,11 @@ pub fn plot(r: &EnvelopeReport, path: &std::path::Path) -> anyhow::Result<()> {
         &spindle_plot::Figure {
             title: &title,
             x_label: "frequency (Hz)",
-            y_label: "squared-envelope amplitude",
+            y_label: if r.prewhiten {
+                "squared envelope (whitened units^2)"
+            } else {
+                "squared envelope (signal units^2)"
+            },
             series: vec![spindle_plot::Series { label: "SES", x: &c.frequency_hz, y: &c.amplitude }],
             markers,
             log_y: false,

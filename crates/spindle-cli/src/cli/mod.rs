@@ -4,6 +4,7 @@ pub mod campbell;
 pub mod common;
 pub mod envelope;
 pub mod frf;
+pub mod kurtogram;
 pub mod modal;
 pub mod simulate;
 pub mod spectrum;

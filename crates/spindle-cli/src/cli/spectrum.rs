@@ -43,7 +43,8 @@ pub struct Args {
     /// Print CSV `frequency_hz,value` up to --fmax.
     #[arg(long)]
     pub csv: bool,
-    /// Draw the spectrum up to --fmax (log scale) into this PNG file.
+    /// Draw the spectrum up to --fmax (log scale, the five largest peaks marked) into
+    /// this figure (.png or .svg).
     #[arg(long)]
     pub plot: Option<std::path::PathBuf>,
 }
@@ -115,6 +116,9 @@ pub fn report(args: &Args) -> anyhow::Result<SpectrumReport> {
 
 /// Runs `spindle spectrum`.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if let Some(p) = &args.plot {
+        spindle_plot::check_path(p)?;
+    }
     let r = report(&args)?;
     if let Some(p) = &args.plot {
         let title = format!("{}: {:?} spectrum, {:?} window, df = {:.3} Hz", r.signal, r.kind, r.window, r.df_hz);
@@ -127,7 +131,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 x_label: "frequency (Hz)",
                 y_label: r.units,
                 series: vec![spindle_plot::Series { label: "spectrum", x, y }],
-                markers: r.peaks.iter().take(5).map(|p| (p.hz, format!("{:.1} Hz", p.hz))).collect(),
+                markers: r.peaks.iter().take(5).map(|p| (p.hz, format!("{:.0} Hz", p.hz))).collect(),
                 log_y: true,
                 x_range: None,
             },
