@@ -295,7 +295,12 @@ where
                 )
                 .map_err(pe)?;
         } else {
-            chart.draw_series(LineSeries::new(p.iter().copied(), color.stroke_width(2))).map_err(pe)?;
+            // plotters draws a 2 px stroke as one polygon per segment, which breaks
+            // into dashes along a steep curve of pixel-long segments: a curve of more
+            // points than pixel columns (an orbit) gets a 1 px stroke
+            let line = pixel_steps(p, axes);
+            let width = if p.len() > DENSE { 1 } else { 2 };
+            chart.draw_series(LineSeries::new(line, color.stroke_width(width))).map_err(pe)?;
         }
     }
     // the labels over everything, each on a white box (px of the plotting area)
@@ -315,6 +320,24 @@ where
         legend::draw(&area, at, entries)?;
     }
     Ok(())
+}
+
+/// A polyline without its sub-pixel steps: a point is kept when it lies at least a pixel
+/// from the last one kept (the first and last always), so that each segment is long
+/// enough to be rasterised as a line (a wide stroke over sub-pixel segments leaves
+/// gaps), and an orbit of many turns stays small in an SVG.
+fn pixel_steps(p: &[(f64, f64)], a: &Axes) -> Vec<(f64, f64)> {
+    let px = |q: (f64, f64)| (a.u(q.0) * a.pw, a.v(q.1) * a.ph);
+    let mut out: Vec<(f64, f64)> = Vec::with_capacity(p.len().min(4096));
+    let mut last = (f64::NAN, f64::NAN);
+    for (i, &q) in p.iter().enumerate() {
+        let (x, y) = px(q);
+        if out.is_empty() || i + 1 == p.len() || (x - last.0).hypot(y - last.1) >= 1.0 {
+            out.push(q);
+            last = (x, y);
+        }
+    }
+    out
 }
 
 /// The drawn points reduced for the legend's overlap test: a dense trace to its min/max
@@ -346,6 +369,21 @@ mod tests {
         // near the right edge a label is set left of its line
         let (l, _) = layout_markers(&[(0.99, "edge".into(), 50.0)], 0.0, 1.0, 1000.0);
         assert!(l[0].left);
+    }
+
+    #[test]
+    fn polylines_keep_pixel_steps_only() {
+        // a unit circle at 50 px per unit sampled 100 000 times (steps of 3e-3 px): about
+        // its circumference in pixels (314) points are kept, every step >= 1 px but the
+        // last, and at most 1 px + one sample step long
+        let a = Axes { x0: -2.0, x1: 2.0, ylo: -2.0, yhi: 2.0, log: false, pw: 200.0, ph: 200.0 };
+        let p: Vec<(f64, f64)> =
+            (0..=100_000).map(|i| (i as f64 * std::f64::consts::TAU / 100_000.0).sin_cos()).collect();
+        let q = pixel_steps(&p, &a);
+        assert!((300..=320).contains(&q.len()), "{}", q.len());
+        let d = |u: (f64, f64), v: (f64, f64)| 50.0 * (u.0 - v.0).hypot(u.1 - v.1);
+        assert!(q.windows(2).rev().skip(1).all(|w| (1.0..1.01).contains(&d(w[0], w[1]))));
+        assert_eq!((q[0], *q.last().unwrap()), (p[0], *p.last().unwrap()));
     }
 
     #[test]

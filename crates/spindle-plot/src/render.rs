@@ -83,6 +83,8 @@ macro_rules! render {
             $crate::Format::Png => {
                 let $root = BitMapBackend::new(tmp, size).into_drawing_area();
                 $root.fill(&WHITE).map_err($crate::pe)?;
+                // a closure, so that `?` in the body returns here
+                #[allow(clippy::redundant_closure_call)]
                 let drawn: $crate::Result<()> = (|| $body)();
                 drawn?;
                 $root.present().map_err($crate::pe)
@@ -92,6 +94,8 @@ macro_rules! render {
                 {
                     let $root = SVGBackend::with_string(&mut text, size).into_drawing_area();
                     $root.fill(&WHITE).map_err($crate::pe)?;
+                    // a closure, so that `?` in the body returns here
+                    #[allow(clippy::redundant_closure_call)]
                     let drawn: $crate::Result<()> = (|| $body)();
                     drawn?;
                     $root.present().map_err($crate::pe)?;

@@ -128,7 +128,7 @@ pub fn run(args: Args) -> Result<()> {
 const MAX_TRACES: usize = 4;
 /// Most periods of the marked defect frequency shown in the stiffness panel: a longer
 /// record shows its last ones, so that single passages stay visible.
-const MAX_PERIODS: f64 = 25.0;
+const MAX_PERIODS: f64 = 15.0;
 
 /// A column name `POINT:DIR:KIND` split into its point, direction and kind.
 fn split_column(c: &str) -> Option<(&str, &str, &str)> {
@@ -164,15 +164,20 @@ pub fn dip_phase(t: &[f64], k: &[f64], f: f64) -> f64 {
     t0 + (tmin - t0).rem_euclid(1.0 / f)
 }
 
-/// The stiffness panel's data: the first `BEARING:kyy` column (N/um), the shown time
-/// window, and marker lines every period of BPFO (an outer-race defect, or no defect:
-/// the balls' passage) and of BPFI (an inner-race defect), on the minima of the
+/// The stiffness panels' data: the first `BEARING:kyy` column (N/um), and one panel per
+/// defect family of that bearing, BPFO (an outer-race defect, or no defect: the balls'
+/// passage) and BPFI (an inner-race defect), each showing at most [`MAX_PERIODS`] of its
+/// periods (the last ones) with a marker line every period, on the minima of the
 /// stiffness's component at that frequency.
-fn stiffness_panel(resp: &Response, case: &CaseSpec, t: &[f64]) -> Option<StiffnessPanel> {
-    let col = resp.columns.iter().find(|c| c.ends_with(":kyy"))?;
+fn stiffness_panels(resp: &Response, case: &CaseSpec, t: &[f64]) -> Vec<StiffnessPanel> {
+    let Some(col) = resp.columns.iter().find(|c| c.ends_with(":kyy")) else { return Vec::new() };
     let bearing = col.trim_end_matches(":kyy").to_string();
-    let k: Vec<f64> = resp.column(col)?.iter().map(|v| v * 1e-6).collect();
-    let ff = resp.summary.bearing_frequencies_hz.iter().find(|(n, _)| *n == bearing).map(|(_, f)| *f)?;
+    let Some(k) = resp.column(col).map(|k| k.iter().map(|v| v * 1e-6).collect::<Vec<f64>>()) else {
+        return Vec::new();
+    };
+    let Some(ff) = resp.summary.bearing_frequencies_hz.iter().find(|(n, _)| *n == bearing).map(|(_, f)| *f) else {
+        return Vec::new();
+    };
     let races: Vec<Race> = case.defects.iter().filter(|d| d.bearing == bearing).map(|d| d.race).collect();
     let mut families = Vec::new();
     if races.is_empty() || races.contains(&Race::Outer) {
@@ -181,31 +186,28 @@ fn stiffness_panel(resp: &Response, case: &CaseSpec, t: &[f64]) -> Option<Stiffn
     if races.contains(&Race::Inner) {
         families.push(("BPFI", ff.bpfi));
     }
-    let (t0, t1) = (*t.first()?, *t.last()?);
-    let fmax = families.iter().map(|f| f.1).fold(0.0, f64::max);
-    let from = if fmax > 0.0 { (t1 - MAX_PERIODS / fmax).max(t0) } else { t0 };
-    let i0 = t.partition_point(|&v| v < from);
-    let mut markers = Vec::new();
-    for (name, f) in &families {
-        if !(*f > 0.0) {
-            continue;
-        }
-        let first = dip_phase(&t[i0..], &k[i0..], *f);
+    let (Some(&t0), Some(&t1)) = (t.first(), t.last()) else { return Vec::new() };
+    let mut out = Vec::new();
+    for (name, f) in families.into_iter().filter(|f| f.1 > 0.0 && f.1.is_finite()) {
+        let from = (t1 - MAX_PERIODS / f).max(t0);
+        let i0 = t.partition_point(|&v| v < from);
+        let first = dip_phase(&t[i0..], &k[i0..], f);
         let n = ((t1 - first) * f).floor().max(0.0) as usize;
-        for j in 0..=n {
-            let label = if j == 0 { format!("1/{name} = {:.2} ms", 1e3 / f) } else { String::new() };
-            markers.push((first + j as f64 / f, label));
-        }
+        let markers = (0..=n)
+            .map(|j| {
+                (first + j as f64 / f, if j == 0 { format!("1/{name} = {:.2} ms", 1e3 / f) } else { String::new() })
+            })
+            .collect();
+        let title = format!(
+            "{bearing}: radial stiffness k_yy{}, a line every 1/{name}",
+            if from > t0 { format!(", last {MAX_PERIODS:.0} periods") } else { String::new() },
+        );
+        out.push(StiffnessPanel { title, label: format!("{bearing} k_yy"), k: k.clone(), window: (from, t1), markers });
     }
-    let title = format!(
-        "{bearing}: radial stiffness k_yy{}, lines every 1/{} on its dips",
-        if from > t0 { format!(", last {MAX_PERIODS:.0} periods") } else { String::new() },
-        families.iter().map(|f| f.0).collect::<Vec<_>>().join(" and 1/")
-    );
-    Some(StiffnessPanel { title, label: format!("{bearing} k_yy"), k, window: (from, t1), markers })
+    out
 }
 
-/// What [`stiffness_panel`] gives.
+/// What [`stiffness_panels`] gives.
 struct StiffnessPanel {
     title: String,
     label: String,
@@ -219,7 +221,7 @@ struct StiffnessPanel {
 /// Draws the run into `path`: the translational accelerations (m/s^2) and displacements
 /// (um) of the output points against time, the orbit (z against y, um, equal scales) of
 /// the first point with both, and the first recorded bearing stiffness with the periods
-/// of its defect frequencies marked.
+/// of its defect frequencies marked, a panel per frequency.
 pub fn plot(resp: &Response, case: &CaseSpec, path: &Path) -> Result<()> {
     use spindle_plot::{Figure, Panel, Series};
     let t = resp.column("t").ok_or_else(|| anyhow!("the signal table has no `t` column"))?;
@@ -261,8 +263,8 @@ pub fn plot(resp: &Response, case: &CaseSpec, path: &Path) -> Result<()> {
             x_range: None,
         }));
     }
-    let stiff = stiffness_panel(resp, case, &t);
-    if let Some(s) = &stiff {
+    let stiff = stiffness_panels(resp, case, &t);
+    for s in &stiff {
         panels.push(Panel::Lines(Figure {
             title: &s.title,
             x_label: "time (s)",
