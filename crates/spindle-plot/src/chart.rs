@@ -8,7 +8,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::decimate::{min_max_decimate, pixel_columns};
 use crate::legend::{self, Place};
-use crate::ticks::{log_tick, tick_format};
+use crate::ticks::{log_ticks, tick_format};
 use crate::{COLORS, Figure, Result, anyhow, pe};
 
 /// Margin around the chart (px).
@@ -245,8 +245,9 @@ pub(crate) fn draw_figure<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, fig
     let xfmt = tick_format(axes.x0, axes.x1);
     if fig.log_y {
         let mut chart = b.build_cartesian_2d(axes.x0..axes.x1, (axes.ylo..axes.yhi).log_scale()).map_err(pe)?;
+        let yfmt = log_ticks(axes.ylo, axes.yhi);
         let mut mesh = chart.configure_mesh();
-        mesh.x_desc(fig.x_label).y_desc(fig.y_label).x_label_formatter(&xfmt).y_label_formatter(&log_tick);
+        mesh.x_desc(fig.x_label).y_desc(fig.y_label).x_label_formatter(&xfmt).y_label_formatter(&yfmt);
         mesh.label_style(("sans-serif", 14)).draw().map_err(pe)?;
         draw_content(&mut chart, fig, &pts, &axes, &labels, &place, &entries)
     } else {

@@ -2,7 +2,7 @@
 
 use super::*;
 use crate::decimate::{min_max_decimate, pixel_columns};
-use crate::ticks::tick_format;
+use crate::ticks::{log_ticks, tick_format};
 
 #[test]
 fn writes_a_png() {
@@ -67,6 +67,14 @@ fn pixel_columns_join_and_keep_the_extremes() {
     assert_eq!(c.iter().map(|p| p.1).fold(f64::MAX, f64::min), -3.0);
     // consecutive columns overlap: a continuous trace
     assert!(c.windows(2).all(|w| w[1].1 <= w[0].2 && w[1].2 >= w[0].1), "columns do not join");
+}
+
+#[test]
+fn log_ticks_label_1_2_5_over_decades() {
+    let wide = log_ticks(1e-9, 1e-7);
+    assert_eq!([wide(&2e-8), wide(&5e-8), wide(&1e-7), wide(&7e-8)], ["2e-8", "5e-8", "1e-7", ""]);
+    let narrow = log_ticks(2e-8, 6e-8);
+    assert_eq!(narrow(&3e-8), "3e-8");
 }
 
 #[test]

@@ -30,3 +30,16 @@ pub(crate) fn log_tick(v: &f64) -> String {
         None => s,
     }
 }
+
+/// The tick labels of a logarithmic axis over `[lo, hi]`: on an axis of more than about
+/// a decade only the mantissas 1, 2 and 5 are labelled (the ticks 6e-8 to 9e-8 sit a
+/// few pixels apart near the top of a decade and their labels would overlap); on a
+/// shorter one every tick is.
+pub(crate) fn log_ticks(lo: f64, hi: f64) -> impl Fn(&f64) -> String {
+    let sparse = (hi / lo).log10() > 0.8;
+    move |v: &f64| {
+        let label = log_tick(v);
+        let mantissa = label.split_once('e').map_or(label.as_str(), |(m, _)| m);
+        if !sparse || ["1", "2", "5"].contains(&mantissa) { label } else { String::new() }
+    }
+}
