@@ -258,5 +258,11 @@ fn bad_plot_names_are_refused_before_any_work() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("x.jpg"));
     assert!(!out.exists(), "simulate ran before refusing the plot name");
+    // nor inside the output directory, which simulate replaces as a whole
+    let inside = out.join("sim.png");
+    let o = spindle(&["simulate", "data/cases/outer-1mm.toml", "--out", s(&out), "--quiet", "--plot", s(&inside)]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("inside the output directory"), "{err}");
+    assert!(!out.exists());
     assert_eq!(std::fs::read_dir(&d).unwrap().count(), 0, "a file was left");
 }

@@ -62,6 +62,7 @@ pub fn report(args: &Args) -> Result<SimulateReport> {
 /// the input warnings on stderr.
 fn execute(args: &Args, progress: Option<Box<dyn FnMut(f64)>>) -> Result<SimulateReport> {
     if let Some(p) = &args.plot {
+        check_plot_outside(p, &args.out)?;
         spindle_plot::check_path(p)?;
     }
     let case = CaseSpec::load(&args.case)?;
@@ -78,6 +79,24 @@ fn execute(args: &Args, progress: Option<Box<dyn FnMut(f64)>>) -> Result<Simulat
         files.push(p.clone());
     }
     Ok(SimulateReport { summary: resp.summary, files })
+}
+
+/// Refuses a figure inside the output directory: `simulate` replaces that directory as
+/// a whole and refuses one holding other files, so the next run would fail.
+fn check_plot_outside(plot: &Path, out: &Path) -> Result<()> {
+    let norm = |p: &Path| -> PathBuf {
+        let a = std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+        a.components().filter(|c| !matches!(c, std::path::Component::CurDir)).collect()
+    };
+    let dir = plot.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    if norm(dir).starts_with(norm(out)) {
+        return Err(anyhow!(
+            "--plot {}: inside the output directory --out {}, which simulate replaces as a whole; write the figure elsewhere",
+            plot.display(),
+            out.display()
+        ));
+    }
+    Ok(())
 }
 
 /// Runs `spindle simulate`.
