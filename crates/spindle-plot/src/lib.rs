@@ -83,6 +83,15 @@ pub struct Figure<'a> {
     pub x_range: Option<(f64, f64)>,
 }
 
+impl<'a> Figure<'a> {
+    /// A figure of `series` on linear axes over the data's x range, without markers;
+    /// the other fields can be set with struct update syntax
+    /// (`Figure { log_y: true, ..Figure::new(..) }`).
+    pub fn new(title: &'a str, x_label: &'a str, y_label: &'a str, series: Vec<Series<'a>>) -> Figure<'a> {
+        Figure { title, x_label, y_label, series, markers: Vec::new(), log_y: false, x_range: None }
+    }
+}
+
 /// One panel of a [`grid_plot`].
 pub enum Panel<'a> {
     /// Curves against x, as in [`line_plot`].

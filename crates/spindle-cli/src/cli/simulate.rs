@@ -256,15 +256,7 @@ pub fn plot(resp: &Response, case: &CaseSpec, path: &Path) -> Result<()> {
             continue;
         }
         let series = cols.iter().map(|(l, v)| Series { label: l, x: &t, y: v }).collect();
-        panels.push(Panel::Lines(Figure {
-            title,
-            x_label: "time (s)",
-            y_label,
-            series,
-            markers: Vec::new(),
-            log_y: false,
-            x_range: None,
-        }));
+        panels.push(Panel::Lines(Figure::new(title, "time (s)", y_label, series)));
     }
     let orbit = disp.iter().find_map(|(c, y)| {
         let (p, d, _) = split_column(c)?;
@@ -272,26 +264,16 @@ pub fn plot(resp: &Response, case: &CaseSpec, path: &Path) -> Result<()> {
         (d == "y").then(|| (format!("{name}: orbit of {p}, viewed from +x"), y, &z.1))
     });
     if let Some((title, y, z)) = &orbit {
-        panels.push(Panel::Orbit(Figure {
-            title,
-            x_label: "y displacement (um)",
-            y_label: "z displacement (um)",
-            series: vec![Series { label: "orbit", x: y, y: z }],
-            markers: Vec::new(),
-            log_y: false,
-            x_range: None,
-        }));
+        let series = vec![Series { label: "orbit", x: y, y: z }];
+        panels.push(Panel::Orbit(Figure::new(title, "y displacement (um)", "z displacement (um)", series)));
     }
     let stiff = stiffness_panels(resp, case, &t);
     for s in &stiff {
+        let series = vec![Series { label: &s.label, x: &t, y: &s.k }];
         panels.push(Panel::Lines(Figure {
-            title: &s.title,
-            x_label: "time (s)",
-            y_label: "stiffness (N/um)",
-            series: vec![Series { label: &s.label, x: &t, y: &s.k }],
             markers: s.markers.clone(),
-            log_y: false,
             x_range: Some(s.window),
+            ..Figure::new(&s.title, "time (s)", "stiffness (N/um)", series)
         }));
     }
     if panels.is_empty() {
