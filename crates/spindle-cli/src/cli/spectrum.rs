@@ -121,7 +121,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     let r = report(&args)?;
     if let Some(p) = &args.plot {
-        let title = format!("{}: {:?} spectrum, {:?} window, df = {:.3} Hz", r.signal, r.kind, r.window, r.df_hz);
+        let what = match (r.kind, r.welch_segment) {
+            (SpectrumKind::Psd, Some(n)) => format!("Welch PSD ({n}-sample segments)"),
+            (SpectrumKind::Amplitude, Some(n)) => format!("Welch amplitude spectrum ({n}-sample segments)"),
+            _ => "amplitude spectrum".to_string(),
+        };
+        let title = format!("{}: {what}, {:?} window, df = {:.3} Hz", r.signal, r.window, r.df_hz);
         // the DC bin holds the mean, not a line: from the first bin on
         let (x, y) = (&r.frequency_hz[1.min(r.frequency_hz.len())..], &r.values[1.min(r.values.len())..]);
         spindle_plot::line_plot(
