@@ -174,6 +174,12 @@ fn simulate_draws_traces_orbit_and_stiffness() {
     for needle in ["acceleration (m/s^2)", "orbit of shaft@0.0", "z displacement (um)", "stiffness (N/um)", "1/BPFO"] {
         assert!(has(&t, needle), "no `{needle}` in the SVG text");
     }
+    // the period marked is the kinematic one of the run's summary (bearing-kinematics)
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let b1 = summary["bearing_frequencies_hz"].as_array().unwrap().iter().find(|b| b[0] == "B1").unwrap();
+    let period = format!("1/BPFO = {:.2} ms", 1e3 / b1[1]["bpfo"].as_f64().unwrap());
+    assert!(has(&t, &period), "no `{period}` in the SVG text");
     // the outputs were written as well, and no temporary file is left
     assert!(out.join("signals.npy").is_file());
     let names: Vec<String> =
@@ -209,6 +215,10 @@ fn kurtogram_finds_the_resonance_and_draws_its_map() {
     ok(&["kurtogram", s(&sig), "--fs", &fs, "--plot", s(&svg)]);
     let t = check_svg(&svg);
     assert!(has(&t, "spectral kurtosis") && has(&t, "best "), "{t:?}");
+    // a level too deep for the record is refused, naming the option
+    let o = spindle(&["kurtogram", s(&sig), "--fs", &fs, "--max-level", "40"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("--max-level 40"), "{err}");
 }
 
 #[test]
