@@ -274,5 +274,19 @@ fn bad_plot_names_are_refused_before_any_work() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains("inside the output directory"), "{err}");
     assert!(!out.exists());
+    // nor for a case that records nothing the figure shows
+    let model = root().join("data/spindles/reference.toml").canonicalize().unwrap();
+    let case = std::env::temp_dir().join(format!("spindle-plots-{}-rotations.toml", std::process::id()));
+    let text = format!(
+        "model = {:?}\nspeed_rpm = 1000.0\nduration = 0.01\n[[outputs]]\nat = \"shaft@0.0\"\ndirections = [\"ry\"]\n",
+        model.to_str().unwrap()
+    );
+    std::fs::write(&case, text).unwrap();
+    let png = d.join("rot.png");
+    let o = spindle(&["simulate", s(&case), "--out", s(&out), "--quiet", "--plot", s(&png)]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("nothing to draw"), "{err}");
+    std::fs::remove_file(&case).ok();
+    assert!(!out.exists());
     assert_eq!(std::fs::read_dir(&d).unwrap().count(), 0, "a file was left");
 }

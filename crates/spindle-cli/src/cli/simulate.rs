@@ -66,6 +66,9 @@ fn execute(args: &Args, progress: Option<Box<dyn FnMut(f64)>>) -> Result<Simulat
         spindle_plot::check_path(p)?;
     }
     let case = CaseSpec::load(&args.case)?;
+    if args.plot.is_some() {
+        check_drawable(&case)?;
+    }
     let cat = load_catalogue(args.catalogue.as_deref())?;
     let opts = RunOptions { duration: args.duration, dt: args.dt, full: args.full, ..Default::default() };
     let sim = Simulation::new(&case, &args.case, &cat, &opts)?;
@@ -79,6 +82,21 @@ fn execute(args: &Args, progress: Option<Box<dyn FnMut(f64)>>) -> Result<Simulat
         files.push(p.clone());
     }
     Ok(SimulateReport { summary: resp.summary, files })
+}
+
+/// Refuses `--plot` for a case that records nothing it draws (no translational output,
+/// no stiffness history), before the run.
+fn check_drawable(case: &CaseSpec) -> Result<()> {
+    use fe_core::Dof;
+    let translational =
+        case.outputs.iter().any(|o| o.directions.iter().any(|d| matches!(d, Dof::Ux | Dof::Uy | Dof::Uz)));
+    if translational || !case.stiffness_history.is_empty() {
+        Ok(())
+    } else {
+        Err(anyhow!(
+            "--plot: the case records no translational output (`[[outputs]]` directions x, y, z) and no `stiffness_history`: nothing to draw"
+        ))
+    }
 }
 
 /// Refuses a figure inside the output directory: `simulate` replaces that directory as
