@@ -38,6 +38,8 @@ enum Command {
     Envelope(cli::envelope::Args),
     /// Amplitude spectrum of a signal.
     Spectrum(cli::spectrum::Args),
+    /// Parameter study or labelled fault dataset: many cases in parallel, resumable, shardable.
+    Sweep(cli::sweep::Args),
 }
 
 /// Longest error message printed (bytes): longer ones are cut with an ellipsis.
@@ -111,6 +113,7 @@ fn main() {
         Command::Simulate(a) => cli::simulate::run(a),
         Command::Envelope(a) => cli::envelope::run(a),
         Command::Spectrum(a) => cli::spectrum::run(a),
+        Command::Sweep(a) => cli::sweep::run(a),
     };
     if let Err(e) = result {
         if is_broken_pipe(&e) {

@@ -23,6 +23,7 @@ pub mod measurement;
 pub mod mesh;
 pub mod model;
 pub mod simulate;
+pub mod sweep;
 pub mod system;
 
 pub use error::{Error, Result};

@@ -7,3 +7,4 @@ pub mod frf;
 pub mod modal;
 pub mod simulate;
 pub mod spectrum;
+pub mod sweep;

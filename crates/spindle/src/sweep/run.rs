@@ -1,0 +1,268 @@
+//! Running the cases of a sweep: in parallel, resumable, shardable.
+//!
+//! Layout of the output directory `DIR`:
+//! * `inputs/<id>/case.toml`, `inputs/<id>/model.toml`: the resolved case and model
+//!   (`spindle simulate inputs/<id>/case.toml` reruns one case by hand);
+//! * `cases/<id>/`: the same files as `spindle simulate` (written by
+//!   [`crate::simulate::write_outputs`]: complete or absent);
+//! * `rows/<id>.json`: the case's manifest row, written (atomically) last. A case is
+//!   complete when its row says `ok` for the same engine and its output files exist; a
+//!   rerun skips complete cases and redoes the others (partial or failed);
+//! * `manifest.parquet`, `manifest.csv` (or `manifest-I-of-N.*` for shard `I/N`).
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use rayon::prelude::*;
+
+use super::manifest::{Diagnosed, Features, ManifestRow, Status};
+use super::spec::{Sweep, SweepCase};
+use crate::catalogue::Catalogue;
+use crate::error::{Error, Result};
+use crate::model::Model;
+use crate::simulate::{CaseSpec, OUTPUT_FILES, Response, RunOptions, Simulation, write_outputs};
+
+/// Which cases this run takes: every `count`-th case from `index` (0-based).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    /// This shard, `0 <= index < count`.
+    pub index: usize,
+    /// Number of shards.
+    pub count: usize,
+}
+
+impl Default for Shard {
+    fn default() -> Self {
+        Shard { index: 0, count: 1 }
+    }
+}
+
+impl std::str::FromStr for Shard {
+    type Err = String;
+    /// `I/N` with `0 <= I < N`.
+    fn from_str(s: &str) -> std::result::Result<Shard, String> {
+        let bad = || format!("--shard {s}: give I/N with 0 <= I < N (e.g. 0/4)");
+        let (i, n) = s.split_once('/').ok_or_else(bad)?;
+        let (index, count) = (i.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
+        if count == 0 || index >= count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+}
+
+impl Shard {
+    /// Whether case `i` belongs to this shard.
+    pub fn takes(&self, i: usize) -> bool {
+        i % self.count == self.index
+    }
+    /// The manifest's file stem: `manifest` unsharded, `manifest-I-of-N` otherwise.
+    pub fn manifest_stem(&self) -> String {
+        if self.count == 1 { "manifest".into() } else { format!("manifest-{}-of-{}", self.index, self.count) }
+    }
+}
+
+/// Settings of a sweep run.
+#[derive(Debug, Clone, Default)]
+pub struct RunConfig {
+    /// Worker threads (`0`: all cores).
+    pub jobs: usize,
+    /// The cases to take.
+    pub shard: Shard,
+    /// Integrate the full FE model instead of the reduced one (as `simulate --full`).
+    pub full: bool,
+}
+
+/// What the progress callback receives after each case.
+#[derive(Debug, Clone, Copy)]
+pub struct Progress {
+    /// Cases finished (run, skipped or failed) of `total`.
+    pub finished: usize,
+    /// Cases that failed so far.
+    pub failed: usize,
+    /// Cases skipped because their outputs were complete.
+    pub skipped: usize,
+    /// Cases of this shard.
+    pub total: usize,
+}
+
+/// The result of a sweep run.
+#[derive(Debug, Clone)]
+pub struct SweepOutcome {
+    /// The shard's rows, in case order.
+    pub rows: Vec<ManifestRow>,
+    /// The manifest files written.
+    pub manifest: Vec<PathBuf>,
+    /// Cases run now, skipped (complete before) and failed.
+    pub ran: usize,
+    /// Skipped.
+    pub skipped: usize,
+    /// Failed.
+    pub failed: usize,
+}
+
+fn engine(cfg: &RunConfig) -> &'static str {
+    if cfg.full { "full" } else { "reduced" }
+}
+
+/// Runs the shard's cases of `sweep` into `out` and writes its manifest.
+///
+/// Cases with the same id (a random sample may draw one twice) run once. Each case is
+/// sequential and deterministic, so the rows do not depend on `jobs` or the shard.
+pub fn run_sweep(
+    sweep: &Sweep,
+    out: &Path,
+    catalogue: &Catalogue,
+    cfg: &RunConfig,
+    progress: &(dyn Fn(Progress) + Sync),
+) -> Result<SweepOutcome> {
+    for d in ["inputs", "cases", "rows"] {
+        let p = out.join(d);
+        std::fs::create_dir_all(&p).map_err(|e| Error::io("creating", &p, e))?;
+    }
+    let mine: Vec<&SweepCase> = sweep.cases.iter().filter(|c| cfg.shard.takes(c.index)).collect();
+    let mut first_of_id = std::collections::HashMap::new();
+    let distinct: Vec<&SweepCase> =
+        mine.iter().copied().filter(|c| first_of_id.insert(c.id.clone(), c.index).is_none()).collect();
+    let (finished, failed, skipped) = (AtomicUsize::new(0), AtomicUsize::new(0), AtomicUsize::new(0));
+    let total = distinct.len();
+    let work = || {
+        distinct
+            .par_iter()
+            .with_max_len(1)
+            .map(|c| {
+                let (row, was_skipped) = match complete_row(out, c, cfg) {
+                    Some(r) => (r, true),
+                    None => (run_one(sweep, c, out, catalogue, cfg), false),
+                };
+                let f = failed.fetch_add(usize::from(row.status == Status::Failed), Ordering::Relaxed)
+                    + usize::from(row.status == Status::Failed);
+                let s = skipped.fetch_add(usize::from(was_skipped), Ordering::Relaxed) + usize::from(was_skipped);
+                let n = finished.fetch_add(1, Ordering::Relaxed) + 1;
+                progress(Progress { finished: n, failed: f, skipped: s, total });
+                row
+            })
+            .collect::<Vec<_>>()
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(cfg.jobs)
+        .build()
+        .map_err(|e| Error::Solve(format!("starting {} worker threads: {e}", cfg.jobs)))?;
+    let done = pool.install(work);
+    let by_id: std::collections::HashMap<&str, &ManifestRow> = done.iter().map(|r| (r.id.as_str(), r)).collect();
+    let rows: Vec<ManifestRow> = mine
+        .iter()
+        .map(|c| {
+            let mut r = by_id[c.id.as_str()].clone();
+            r.index = c.index;
+            r
+        })
+        .collect();
+    let manifest = super::manifest::write_manifest(sweep, &rows, out, cfg.shard)?;
+    let n_failed = rows.iter().filter(|r| r.status == Status::Failed).count();
+    let n_skipped = skipped.load(Ordering::Relaxed);
+    Ok(SweepOutcome { ran: total - n_skipped, skipped: n_skipped, failed: n_failed, rows, manifest })
+}
+
+/// The row of a complete case (`None` if it must run).
+fn complete_row(out: &Path, c: &SweepCase, cfg: &RunConfig) -> Option<ManifestRow> {
+    let text = std::fs::read_to_string(out.join("rows").join(format!("{}.json", c.id))).ok()?;
+    let row: ManifestRow = serde_json::from_str(&text).ok()?;
+    let files_ok = OUTPUT_FILES.iter().all(|f| out.join("cases").join(&c.id).join(f).is_file());
+    (row.status == Status::Ok && row.engine == engine(cfg) && files_ok && row.id == c.id).then_some(row)
+}
+
+/// Runs one case and writes its inputs, outputs and row; never fails: an error is the
+/// row's status.
+pub fn run_one(sweep: &Sweep, c: &SweepCase, out: &Path, catalogue: &Catalogue, cfg: &RunConfig) -> ManifestRow {
+    let mut row = ManifestRow::new(sweep, c, engine(cfg));
+    let t0 = std::time::Instant::now();
+    match simulate_case(sweep, c, out, catalogue, cfg) {
+        Ok((resp, files, diag_result)) => {
+            row.status = Status::Ok;
+            row.files = files;
+            row.steps = Some(resp.summary.steps as u64);
+            match diag_result {
+                Ok((f, d)) => {
+                    row.features = Some(f);
+                    row.diagnosis = Some(d);
+                }
+                Err(e) => row.diagnosis_error = Some(e.to_string()),
+            }
+        }
+        Err(e) => {
+            row.status = Status::Failed;
+            row.error = Some(e.to_string());
+        }
+    }
+    row.wall_s = t0.elapsed().as_secs_f64();
+    let path = out.join("rows").join(format!("{}.json", c.id));
+    if let Err(e) = write_atomic(&path, serde_json::to_string_pretty(&row).unwrap_or_default().as_bytes()) {
+        row.status = Status::Failed;
+        row.error = Some(e.to_string());
+    }
+    row
+}
+
+type CaseResult = (Response, Vec<String>, Result<(Features, Diagnosed)>);
+
+fn simulate_case(
+    sweep: &Sweep,
+    c: &SweepCase,
+    out: &Path,
+    catalogue: &Catalogue,
+    cfg: &RunConfig,
+) -> Result<CaseResult> {
+    let inputs = out.join("inputs").join(&c.id);
+    std::fs::create_dir_all(&inputs).map_err(|e| Error::io("creating", &inputs, e))?;
+    write_atomic(&inputs.join("model.toml"), c.model_toml.as_bytes())?;
+    let case_path = inputs.join("case.toml");
+    write_atomic(&case_path, c.case_toml.as_bytes())?;
+    let case = CaseSpec::parse(&c.case_toml, &case_path.display().to_string())?;
+    let opts = RunOptions { full: cfg.full, ..Default::default() };
+    let resp = Simulation::new(&case, &case_path, catalogue, &opts)?.run(None)?;
+    let dir = out.join("cases").join(&c.id);
+    write_outputs(&resp, &dir)?;
+    let mut files: Vec<String> = OUTPUT_FILES.iter().map(|f| format!("cases/{}/{f}", c.id)).collect();
+    files.push(format!("inputs/{}/case.toml", c.id));
+    let d = diagnose(sweep, c, &resp, catalogue);
+    Ok((resp, files, d))
+}
+
+/// The features and the envelope diagnosis of the sweep's signal.
+fn diagnose(sweep: &Sweep, c: &SweepCase, resp: &Response, catalogue: &Catalogue) -> Result<(Features, Diagnosed)> {
+    let name = match &sweep.diagnosis.signal {
+        Some(s) => s.clone(),
+        None => resp.columns.iter().find(|n| n.ends_with(":acc")).cloned().ok_or_else(|| {
+            Error::Input("diagnosis: the case records no acceleration column; give [diagnosis] signal".into())
+        })?,
+    };
+    let x = resp.column(&name).ok_or_else(|| {
+        Error::Input(format!("[diagnosis] signal = \"{name}\" is not an output column ({})", resp.columns.join(", ")))
+    })?;
+    let model = Model::parse(&c.model_toml, "model.toml")?;
+    let bname = sweep.diagnosis.bearing.as_deref().unwrap_or_default();
+    let b = model
+        .bearings
+        .iter()
+        .find(|b| b.name == bname)
+        .ok_or_else(|| Error::Input(format!("[diagnosis] bearing = \"{bname}\" is not a bearing of the model")))?;
+    let geom = catalogue.get(&b.type_name)?.kinematics();
+    let fs = resp.summary.sample_rate_hz;
+    let fr = c.case.speed_rpm / 60.0;
+    let features = Features::of(&x);
+    let d = diag::identify(&x, fs, &geom, fr, &diag::IdentifyOptions::default())
+        .map_err(|e| Error::Solve(format!("diagnosis of {name}: {e}")))?;
+    Ok((features, Diagnosed::of(&d, &name, bname)))
+}
+
+/// Writes `bytes` to `path` through a temporary sibling and a rename.
+pub(super) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let tmp = path.with_extension(format!("tmp-{}-{:?}", std::process::id(), std::thread::current().id()));
+    let tmp = PathBuf::from(tmp.to_string_lossy().replace(['(', ')'], ""));
+    std::fs::write(&tmp, bytes).map_err(|e| Error::io("writing", &tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        Error::io("renaming", path, e)
+    })
+}
