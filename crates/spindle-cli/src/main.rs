@@ -40,6 +40,8 @@ enum Command {
     Spectrum(cli::spectrum::Args),
     /// Fast kurtogram of a signal: spectral kurtosis per band, the best band.
     Kurtogram(cli::kurtogram::Args),
+    /// Parameter study or labelled fault dataset: many cases in parallel, resumable, shardable.
+    Sweep(cli::sweep::Args),
 }
 
 /// Longest error message printed (bytes): longer ones are cut with an ellipsis.
@@ -114,6 +116,7 @@ fn main() {
         Command::Envelope(a) => cli::envelope::run(a),
         Command::Spectrum(a) => cli::spectrum::run(a),
         Command::Kurtogram(a) => cli::kurtogram::run(a),
+        Command::Sweep(a) => cli::sweep::run(a),
     };
     if let Err(e) = result {
         if is_broken_pipe(&e) {

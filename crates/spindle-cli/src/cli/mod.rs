@@ -8,3 +8,4 @@ pub mod kurtogram;
 pub mod modal;
 pub mod simulate;
 pub mod spectrum;
+pub mod sweep;
