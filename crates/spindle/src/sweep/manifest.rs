@@ -145,7 +145,7 @@ pub struct ManifestRow {
 
 impl ManifestRow {
     /// A row for `c`, not yet run.
-    pub fn new(_sweep: &Sweep, c: &SweepCase, engine: &str) -> ManifestRow {
+    pub fn new(c: &SweepCase, engine: &str) -> ManifestRow {
         ManifestRow {
             index: c.index,
             id: c.id.clone(),

@@ -16,7 +16,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use rayon::prelude::*;
 
 use super::manifest::{Diagnosed, Features, ManifestRow, Status};
-use super::spec::{Sweep, SweepCase};
+use super::spec::{DiagnosisSpec, Sweep, SweepCase};
 use crate::catalogue::Catalogue;
 use crate::error::{Error, Result};
 use crate::model::Model;
@@ -131,10 +131,7 @@ pub fn run_sweep(
             .par_iter()
             .with_max_len(1)
             .map(|c| {
-                let (row, was_skipped) = match complete_row(out, c, cfg) {
-                    Some(r) => (r, true),
-                    None => (run_one(sweep, c, out, catalogue, cfg), false),
-                };
+                let (row, was_skipped) = run_case(&sweep.diagnosis, c, out, catalogue, cfg);
                 let f = failed.fetch_add(usize::from(row.status == Status::Failed), Ordering::Relaxed)
                     + usize::from(row.status == Status::Failed);
                 let s = skipped.fetch_add(usize::from(was_skipped), Ordering::Relaxed) + usize::from(was_skipped);
@@ -164,6 +161,21 @@ pub fn run_sweep(
     Ok(SweepOutcome { ran: total - n_skipped, skipped: n_skipped, failed: n_failed, rows, manifest })
 }
 
+/// Runs one case unless it is complete (see the module documentation): its row, and
+/// whether it was complete before. Never fails: an error is the row's status.
+pub fn run_case(
+    diagnosis: &DiagnosisSpec,
+    c: &SweepCase,
+    out: &Path,
+    catalogue: &Catalogue,
+    cfg: &RunConfig,
+) -> (ManifestRow, bool) {
+    match complete_row(out, c, cfg) {
+        Some(r) => (r, true),
+        None => (run_one(diagnosis, c, out, catalogue, cfg), false),
+    }
+}
+
 /// The row of a complete case (`None` if it must run).
 fn complete_row(out: &Path, c: &SweepCase, cfg: &RunConfig) -> Option<ManifestRow> {
     let text = std::fs::read_to_string(out.join("rows").join(format!("{}.json", c.id))).ok()?;
@@ -174,10 +186,16 @@ fn complete_row(out: &Path, c: &SweepCase, cfg: &RunConfig) -> Option<ManifestRo
 
 /// Runs one case and writes its inputs, outputs and row; never fails: an error is the
 /// row's status.
-pub fn run_one(sweep: &Sweep, c: &SweepCase, out: &Path, catalogue: &Catalogue, cfg: &RunConfig) -> ManifestRow {
-    let mut row = ManifestRow::new(sweep, c, engine(cfg));
+pub fn run_one(
+    diagnosis: &DiagnosisSpec,
+    c: &SweepCase,
+    out: &Path,
+    catalogue: &Catalogue,
+    cfg: &RunConfig,
+) -> ManifestRow {
+    let mut row = ManifestRow::new(c, engine(cfg));
     let t0 = std::time::Instant::now();
-    match simulate_case(sweep, c, out, catalogue, cfg) {
+    match simulate_case(diagnosis, c, out, catalogue, cfg) {
         Ok((resp, files, diag_result)) => {
             row.status = Status::Ok;
             row.files = files;
@@ -225,13 +243,18 @@ fn simulate_case(
     write_outputs(&resp, &dir)?;
     let mut files: Vec<String> = OUTPUT_FILES.iter().map(|f| format!("cases/{}/{f}", c.id)).collect();
     files.push(format!("inputs/{}/case.toml", c.id));
-    let d = diagnose(sweep, c, &resp, catalogue);
+    let d = diagnose(diagnosis, c, &resp, catalogue);
     Ok((resp, files, d))
 }
 
 /// The features and the envelope diagnosis of the sweep's signal.
-fn diagnose(sweep: &Sweep, c: &SweepCase, resp: &Response, catalogue: &Catalogue) -> Result<(Features, Diagnosed)> {
-    let name = match &sweep.diagnosis.signal {
+fn diagnose(
+    spec: &DiagnosisSpec,
+    c: &SweepCase,
+    resp: &Response,
+    catalogue: &Catalogue,
+) -> Result<(Features, Diagnosed)> {
+    let name = match &spec.signal {
         Some(s) => s.clone(),
         None => resp.columns.iter().find(|n| n.ends_with(":acc")).cloned().ok_or_else(|| {
             Error::Input("diagnosis: the case records no acceleration column; give [diagnosis] signal".into())
@@ -241,7 +264,7 @@ fn diagnose(sweep: &Sweep, c: &SweepCase, resp: &Response, catalogue: &Catalogue
         Error::Input(format!("[diagnosis] signal = \"{name}\" is not an output column ({})", resp.columns.join(", ")))
     })?;
     let model = Model::parse(&c.model_toml, "model.toml")?;
-    let bname = sweep.diagnosis.bearing.as_deref().unwrap_or_default();
+    let bname = spec.bearing.as_deref().unwrap_or_default();
     let b = model
         .bearings
         .iter()

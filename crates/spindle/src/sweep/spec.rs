@@ -123,7 +123,7 @@ enum Target {
 pub struct Sweep {
     /// Label.
     pub name: String,
-    /// The sweep file (`None` when parsed from text).
+    /// The sweep file (or the origin given to [`Sweep::parse`]).
     pub origin: String,
     /// How the axes combine.
     pub combine: Combine,
@@ -137,8 +137,8 @@ pub struct Sweep {
     pub hash: String,
 }
 
-/// One resolved case of a sweep.
-#[derive(Debug, Clone)]
+/// One resolved case of a sweep (serialisable, to be sent to a worker process).
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SweepCase {
     /// Position in the sweep (0-based).
     pub index: usize,
