@@ -225,7 +225,7 @@ pub fn run_one(
 type CaseResult = (Response, Vec<String>, Result<(Features, Diagnosed)>);
 
 fn simulate_case(
-    sweep: &Sweep,
+    diagnosis: &DiagnosisSpec,
     c: &SweepCase,
     out: &Path,
     catalogue: &Catalogue,
