@@ -423,9 +423,11 @@ impl Sweep {
             c.insert("model".into(), Value::String("model.toml".into()));
             let case_toml = toml::to_string(&c).map_err(|e| at(e.to_string()))?;
             let model_toml = toml::to_string(&m).map_err(|e| at(e.to_string()))?;
-            let case = CaseSpec::parse(&case_toml, "case").map_err(|e| at(e.to_string()))?;
+            let case = CaseSpec::parse(&case_toml, "case")
+                .map_err(|e| at(e.to_string().trim_start_matches("case: ").to_string()))?;
             if !models.contains_key(&model_toml) {
-                let resolved = Model::parse(&model_toml, "model").map_err(|e| at(e.to_string()))?;
+                let resolved = Model::parse(&model_toml, "model")
+                    .map_err(|e| at(format!("the model: {}", e.to_string().trim_start_matches("model: "))))?;
                 models.insert(model_toml.clone(), resolved);
             }
             check_against_model(&case, &models[&model_toml]).map_err(at)?;
