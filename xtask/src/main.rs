@@ -1,4 +1,5 @@
-//! Project automation: `cargo xtask validate [--quick] [--out DIR]` runs every
+//! Project automation (`cargo xtask bench-sweep`: the scaling of `spindle sweep`, see
+//! `sweep_bench.rs`): `cargo xtask validate [--quick] [--out DIR]` runs every
 //! verification case and the paper's study and prints a pass/fail table (exit code 1 on
 //! any failure); `cargo xtask bench [--no-criterion] [--runs N]` runs the criterion
 //! benchmarks behind the performance targets, times the whole `spindle simulate` process,
@@ -9,6 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 mod bench;
+mod sweep_bench;
 mod validate;
 
 fn project_root() -> PathBuf {
@@ -17,7 +19,7 @@ fn project_root() -> PathBuf {
 
 fn usage() -> ExitCode {
     eprintln!(
-        "usage: cargo xtask validate [--quick] [--only GROUP] [--out DIR]\n       cargo xtask bench [--no-criterion] [--runs N] [CRITERION ARGS...]"
+        "usage: cargo xtask validate [--quick] [--only GROUP] [--out DIR]\n       cargo xtask bench [--no-criterion] [--runs N] [CRITERION ARGS...]\n       cargo xtask bench-sweep [--runs N] [--duration S]"
     );
     ExitCode::from(2)
 }
@@ -43,6 +45,13 @@ fn main() -> ExitCode {
             validate::run(&mut ctx)
         }
         "bench" => bench::run(project_root(), &args[1..]),
+        "bench-sweep" => match sweep_bench::run(&project_root(), &args[1..]) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("error: {e:#}");
+                ExitCode::FAILURE
+            }
+        },
         _ => usage(),
     }
 }
