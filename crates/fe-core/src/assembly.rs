@@ -5,12 +5,42 @@ use std::sync::{Arc, OnceLock};
 use faer::sparse::{Argsort, Pair, SparseColMat, SymbolicSparseColMat};
 
 use crate::FeError;
-use crate::element::{self, BeamElement, Coupling5, Disk, Dof, Mat5, Mat10, NDOF_NODE};
+use crate::element::{self, BeamElement, Coupling5, Disk, Dof, Mat5, Mat10, NDOF_NODE, TaperedBeamElement};
+
+/// A beam element of uniform or linearly tapered section.
+#[derive(Debug, Clone)]
+enum Section {
+    Uniform(BeamElement),
+    Tapered(TaperedBeamElement),
+}
+
+impl Section {
+    /// Mass, stiffness, gyroscopic (if rotating), geometric stiffness and centrifugal (if
+    /// rotating) matrices.
+    fn matrices(&self, rotating: bool, axial_force: f64) -> [Option<Mat10>; 5] {
+        match self {
+            Section::Uniform(e) => [
+                Some(e.mass()),
+                Some(e.stiffness()),
+                rotating.then(|| e.gyroscopic()),
+                Some(e.geometric_stiffness(axial_force)),
+                rotating.then(|| e.centrifugal()),
+            ],
+            Section::Tapered(e) => [
+                Some(e.mass()),
+                Some(e.stiffness()),
+                rotating.then(|| e.gyroscopic()),
+                Some(e.geometric_stiffness(axial_force)),
+                rotating.then(|| e.centrifugal()),
+            ],
+        }
+    }
+}
 
 #[derive(Debug, Clone)]
 struct Beam {
     nodes: [usize; 2],
-    elem: BeamElement,
+    elem: Section,
     rotating: bool,
     axial_force: f64,
 }
@@ -191,7 +221,29 @@ impl FeModel {
         if !axial_force.is_finite() {
             return Err(FeError::invalid("beam.axial_force", axial_force, "must be finite"));
         }
-        self.beams.push(Beam { nodes: [node_i, node_j], elem, rotating, axial_force });
+        self.beams.push(Beam { nodes: [node_i, node_j], elem: Section::Uniform(elem), rotating, axial_force });
+        self.invalidate();
+        Ok(self.beams.len() - 1)
+    }
+
+    /// Adds a linearly tapered beam element (see [`TaperedBeamElement`]) between two nodes,
+    /// its diameters `outer_diameter[0]`, `inner_diameter[0]` at `node_i`; otherwise as
+    /// [`FeModel::add_beam`]. Returns the beam index (beams of both kinds share one
+    /// numbering).
+    pub fn add_tapered_beam(
+        &mut self,
+        node_i: usize,
+        node_j: usize,
+        elem: TaperedBeamElement,
+        rotating: bool,
+        axial_force: f64,
+    ) -> Result<usize, FeError> {
+        self.check_pair("beam", node_i, node_j)?;
+        elem.validate()?;
+        if !axial_force.is_finite() {
+            return Err(FeError::invalid("beam.axial_force", axial_force, "must be finite"));
+        }
+        self.beams.push(Beam { nodes: [node_i, node_j], elem: Section::Tapered(elem), rotating, axial_force });
         self.invalidate();
         Ok(self.beams.len() - 1)
     }
@@ -383,16 +435,12 @@ impl FeModel {
         // order: mass, stiffness, damping, gyroscopic, geometric, centrifugal
         let mut vals: [Vec<f64>; 6] = std::array::from_fn(|_| Vec::with_capacity(p.n_entries));
         for b in &self.beams {
-            let m = b.elem.mass();
-            let k = b.elem.stiffness();
-            let g = b.rotating.then(|| b.elem.gyroscopic());
-            let kp = b.elem.geometric_stiffness(b.axial_force);
-            let mc = b.rotating.then(|| b.elem.centrifugal());
+            let [m, k, g, kp, mc] = b.elem.matrices(b.rotating, b.axial_force);
             Self::scatter(
                 &mut vals,
                 Block {
                     dofs: Self::node_dofs::<10>(&p.dof_map, &b.nodes),
-                    mats: [Some(&m), Some(&k), None, g.as_ref(), Some(&kp), mc.as_ref()],
+                    mats: [m.as_ref(), k.as_ref(), None, g.as_ref(), kp.as_ref(), mc.as_ref()],
                 },
             );
         }

@@ -405,6 +405,216 @@ impl BeamElement {
     }
 }
 
+/// Gauss-Legendre points on `[0, 1]` and their weights (5 points: exact for polynomials up
+/// to degree 9). The tapered element's integrands are polynomials of degree at most 8 in
+/// the element coordinate (cubic displacements times the quartic `I(x)` or quadratic
+/// `A(x)` of a linearly tapered tube), except the shear term, whose coefficient
+/// `kappa(x)` is a smooth rational function of `id(x)/od(x)`.
+const GAUSS5: [(f64, f64); 5] = [
+    (0.046_910_077_030_668_004, 0.118_463_442_528_094_54),
+    (0.230_765_344_947_158_45, 0.239_314_335_249_683_23),
+    (0.5, 0.284_444_444_444_444_44),
+    (0.769_234_655_052_841_6, 0.239_314_335_249_683_23),
+    (0.953_089_922_969_332, 0.118_463_442_528_094_54),
+];
+
+/// The planar Timoshenko shape functions of a constant-phi element at `xi = x / L`, for
+/// `(v_i, theta_i, v_j, theta_j)`: displacement `v`, rotation `theta`, its derivative
+/// `dtheta/dx` and the shear strain `gamma = dv/dx - theta` (constant along the element).
+/// They are the interpolation of the closed-form matrices above (Friswell et al. 2010,
+/// section 5.4.3): integrating `rho A v v^T`, `rho I theta theta^T` and
+/// `E I theta' theta'^T + kappa G A gamma gamma^T` over a uniform element gives
+/// [`planar_translational_mass`], [`planar_rotary_mass`] and [`planar_bending_stiffness`].
+struct PlanarShape {
+    v: [f64; 4],
+    theta: [f64; 4],
+    dtheta: [f64; 4],
+    gamma: [f64; 4],
+}
+
+fn planar_shape(xi: f64, l: f64, phi: f64) -> PlanarShape {
+    let d = 1.0 + phi;
+    let (x2, x3) = (xi * xi, xi * xi * xi);
+    PlanarShape {
+        v: [
+            (1.0 - 3.0 * x2 + 2.0 * x3 + phi * (1.0 - xi)) / d,
+            l * (xi - 2.0 * x2 + x3 + 0.5 * phi * (xi - x2)) / d,
+            (3.0 * x2 - 2.0 * x3 + phi * xi) / d,
+            l * (-x2 + x3 - 0.5 * phi * (xi - x2)) / d,
+        ],
+        theta: [
+            6.0 * (x2 - xi) / (l * d),
+            (1.0 - 4.0 * xi + 3.0 * x2 + phi * (1.0 - xi)) / d,
+            -6.0 * (x2 - xi) / (l * d),
+            (-2.0 * xi + 3.0 * x2 + phi * xi) / d,
+        ],
+        dtheta: [
+            6.0 * (2.0 * xi - 1.0) / (l * l * d),
+            (-4.0 + 6.0 * xi - phi) / (l * d),
+            -6.0 * (2.0 * xi - 1.0) / (l * l * d),
+            (-2.0 + 6.0 * xi + phi) / (l * d),
+        ],
+        gamma: [-phi / (l * d), -0.5 * phi / d, phi / (l * d), -0.5 * phi / d],
+    }
+}
+
+/// Adds `w a a^T` to a planar 4x4 matrix.
+fn add_outer4(m: &mut Mat4, a: &[f64; 4], w: f64) {
+    for r in 0..4 {
+        for c in 0..4 {
+            m[r][c] += w * a[r] * a[c];
+        }
+    }
+}
+
+/// A Timoshenko beam element of hollow circular section whose outer and inner diameters
+/// vary linearly from node i to node j (a conical segment).
+///
+/// Formulation: the constant-phi Timoshenko shape functions of the uniform element
+/// (`v` cubic, `theta` quadratic, shear strain constant), with the element's shear
+/// parameter `phi = 12 E I_m / (G (kappa A)_m L^2)` from the section's means over the
+/// element (`I_m`, `(kappa A)_m`), and every matrix the exact energy integral of the
+/// varying section over those shape functions by 5-point Gauss quadrature: mass
+/// `int rho A v v^T + rho I theta theta^T`, stiffness
+/// `int E I theta' theta'^T + kappa G A gamma gamma^T`, axial `int rho A N N^T` and
+/// `int E A N' N'^T` with linear `N`, gyroscopic from `2 rho I`, centrifugal from
+/// `rho A`. The quadrature is exact for everything but the shear term (see
+/// [`GAUSS5`]); with equal end diameters the matrices are those of [`BeamElement`] to
+/// round-off. The element is conforming, so a tapered beam's frequencies converge from
+/// above as the mesh is refined, at the rates of the uniform element (h^4 in the
+/// Euler-Bernoulli limit, h^2 with shear).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct TaperedBeamElement {
+    /// Length L (m).
+    pub length: f64,
+    /// Outer diameters at node i and node j (m).
+    pub outer_diameter: [f64; 2],
+    /// Inner diameters at node i and node j (m), 0 for a solid section.
+    pub inner_diameter: [f64; 2],
+    /// Material.
+    pub material: Material,
+    /// Shear coefficient model (evaluated on the local section).
+    pub shear: ShearCoefficient,
+}
+
+impl TaperedBeamElement {
+    /// The uniform element of the section at `xi = x / L` (`0` at node i, `1` at node j).
+    pub fn section_at(&self, xi: f64) -> BeamElement {
+        let lerp = |v: [f64; 2]| v[0] + (v[1] - v[0]) * xi;
+        BeamElement {
+            length: self.length,
+            outer_diameter: lerp(self.outer_diameter),
+            inner_diameter: lerp(self.inner_diameter),
+            material: self.material,
+            shear: self.shear,
+        }
+    }
+
+    /// Checks the length, both end sections and the material; the error names the field
+    /// and its value.
+    pub fn validate(&self) -> Result<(), FeError> {
+        for xi in [0.0, 1.0] {
+            self.section_at(xi).validate()?;
+        }
+        Ok(())
+    }
+
+    /// `(E I, kappa G A, rho A, rho I)` at `xi`.
+    fn props(&self, xi: f64) -> [f64; 4] {
+        let s = self.section_at(xi);
+        let (e, rho) = (self.material.youngs_modulus, self.material.density);
+        [
+            e * s.inertia(),
+            s.shear_coefficient() * self.material.shear_modulus() * s.area(),
+            rho * s.area(),
+            rho * s.inertia(),
+        ]
+    }
+
+    /// Shear parameter of the shape functions, `12 (E I)_m / ((kappa G A)_m L^2)` with the
+    /// element means of both stiffnesses; 0 for Euler-Bernoulli.
+    pub fn shear_parameter(&self) -> f64 {
+        let (mut ei, mut kga) = (0.0, 0.0);
+        for (xi, w) in GAUSS5 {
+            let p = self.props(xi);
+            ei += w * p[0];
+            kga += w * p[1];
+        }
+        if kga == 0.0 { 0.0 } else { 12.0 * ei / (kga * self.length * self.length) }
+    }
+
+    /// Planar integrals over the element: `sum_q w_q f(props(xi_q), shape(xi_q))`, times
+    /// `L`, into a 4x4 matrix.
+    fn planar(&self, f: impl Fn(&[f64; 4], &PlanarShape, &mut Mat4, f64)) -> Mat4 {
+        let (l, phi) = (self.length, self.shear_parameter());
+        let mut m = [[0.0; 4]; 4];
+        for (xi, w) in GAUSS5 {
+            f(&self.props(xi), &planar_shape(xi, l, phi), &mut m, w * l);
+        }
+        m
+    }
+
+    /// Consistent mass (kg, kg m, kg m^2): translational and rotary inertia in both planes
+    /// and the axial rod mass `int rho A N N^T`.
+    pub fn mass(&self) -> Mat10 {
+        let mut m = [[0.0; 10]; 10];
+        let p = self.planar(|p, s, m, w| {
+            add_outer4(m, &s.v, w * p[2]);
+            add_outer4(m, &s.theta, w * p[3]);
+        });
+        add_both_planes(&mut m, &p);
+        let (mut d, mut o) = (0.0, 0.0);
+        for (xi, w) in GAUSS5 {
+            let ra = w * self.length * self.props(xi)[2];
+            d += ra * ((1.0 - xi) * (1.0 - xi) + xi * xi) / 2.0;
+            o += ra * (1.0 - xi) * xi;
+        }
+        add_axial(&mut m, d, o);
+        m
+    }
+
+    /// Stiffness (N/m, N, N m): Timoshenko bending with shear in both planes and the
+    /// axial rod `int E A / L^2`.
+    pub fn stiffness(&self) -> Mat10 {
+        let mut k = [[0.0; 10]; 10];
+        let p = self.planar(|p, s, m, w| {
+            add_outer4(m, &s.dtheta, w * p[0]);
+            if p[1] > 0.0 {
+                add_outer4(m, &s.gamma, w * p[1]);
+            }
+        });
+        add_both_planes(&mut k, &p);
+        let e = self.material.youngs_modulus;
+        let ea: f64 = GAUSS5.iter().map(|&(xi, w)| w * e * self.section_at(xi).area()).sum();
+        let ka = ea / self.length;
+        add_axial(&mut k, ka, -ka);
+        k
+    }
+
+    /// Gyroscopic matrix per unit spin speed (skew-symmetric), from the rotary mass of the
+    /// polar inertia `2 rho I(x)` per unit length, as [`BeamElement::gyroscopic`].
+    pub fn gyroscopic(&self) -> Mat10 {
+        gyroscopic_from_rotary(&self.planar(|p, s, m, w| add_outer4(m, &s.theta, w * p[3])))
+    }
+
+    /// Centrifugal matrix `M_C`: the consistent translational mass of the lateral fields,
+    /// as [`BeamElement::centrifugal`].
+    pub fn centrifugal(&self) -> Mat10 {
+        let mut m = [[0.0; 10]; 10];
+        add_both_planes(&mut m, &self.planar(|p, s, m, w| add_outer4(m, &s.v, w * p[2])));
+        m
+    }
+
+    /// Geometric stiffness of a constant axial force (N, tension > 0): independent of the
+    /// section, as [`BeamElement::geometric_stiffness`].
+    pub fn geometric_stiffness(&self, axial_force: f64) -> Mat10 {
+        let mut k = [[0.0; 10]; 10];
+        add_both_planes(&mut k, &planar_geometric_stiffness(axial_force, self.length));
+        k
+    }
+}
+
 /// Consistent mass (Euler-Bernoulli shape functions, phi = 0) of a tube of section
 /// `(od, id)` (m) and `density` (kg/m^3) carried over an element of `length` (m), including
 /// its axial rod mass: a mass sleeve adds inertia but no stiffness.
