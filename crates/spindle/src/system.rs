@@ -19,6 +19,7 @@ use crate::error::{Context, Error, Result, bail, input, solve};
 use bearing_jones::{Bearing, BearingOutput, BearingState, OperatingPoint};
 use faer::Mat;
 use fe_core::analysis::{self, ComplexModes, Damping, RealModes};
+use fe_core::element::TaperedBeamElement;
 use fe_core::{BeamElement, Coupling5, Disk, Dof, FeModel, LinearSystem};
 
 use crate::catalogue::Catalogue;
@@ -104,6 +105,8 @@ pub struct SpindleSystem {
     pub sleeves: Vec<PreloadSleeve>,
     /// Per-bearing warm-start states of the Jones solves.
     states: Vec<Option<BearingState>>,
+    /// Coupling id of every spring of the model, in model order.
+    spring_couplings: Vec<usize>,
 }
 
 /// Attachment points: the positions (m) of each beam that must be nodes, and the housing
@@ -117,7 +120,7 @@ struct Attachments {
 fn attachments(model: &Model, extra: &[Point]) -> Attachments {
     let mut per_beam: Vec<Vec<f64>> = vec![Vec::new(); model.spec.beams.len()];
     let mut add = |p: &Point| per_beam[p.beam].push(p.x);
-    model.disks.iter().for_each(|d| add(&d.at));
+    model.disks.iter().chain(&model.point_masses).for_each(|d| add(&d.at));
     for s in &model.sleeves {
         add(&s.from);
         add(&s.to);
@@ -159,15 +162,24 @@ impl Builder<'_> {
             let n0 = fe.add_nodes(mesh.x.len());
             for e in 0..mesh.n_elements() {
                 let sec = &model.sections[bi][mesh.segment[e]];
-                let elem = BeamElement {
-                    length: mesh.x[e + 1] - mesh.x[e],
-                    outer_diameter: sec.od,
-                    inner_diameter: sec.id,
-                    material: sec.material,
-                    shear: model.shear,
+                let length = mesh.x[e + 1] - mesh.x[e];
+                let (material, shear) = (sec.material, model.shear);
+                let added = if sec.tapered() {
+                    // the element's end sections on the segment's linear taper
+                    let ((od0, id0), (od1, id1)) = (sec.diameters_at(mesh.x[e]), sec.diameters_at(mesh.x[e + 1]));
+                    let elem = TaperedBeamElement {
+                        length,
+                        outer_diameter: [od0, od1],
+                        inner_diameter: [id0, id1],
+                        material,
+                        shear,
+                    };
+                    fe.add_tapered_beam(n0 + e, n0 + e + 1, elem, beam.rotating, 0.0)
+                } else {
+                    let elem = BeamElement { length, outer_diameter: sec.od, inner_diameter: sec.id, material, shear };
+                    fe.add_beam(n0 + e, n0 + e + 1, elem, beam.rotating, 0.0)
                 };
-                fe.add_beam(n0 + e, n0 + e + 1, elem, beam.rotating, 0.0)
-                    .context_with(|| format!("beam `{}`, element {e}", beam.name))?;
+                added.context_with(|| format!("beam `{}`, element {e}", beam.name))?;
             }
             first_node.push(n0);
             meshes.push(mesh);
@@ -200,23 +212,30 @@ impl Builder<'_> {
         Ok(())
     }
 
+    /// Disks and point masses (a point mass is a disk with its own inertias).
     fn disks(&mut self) -> Result<()> {
         for (i, d) in self.model.disks.iter().enumerate() {
             let n = self.node(&d.at)?;
             self.fe.add_disk(n, d.disk, self.model.rotating(d.at.beam)).context_with(|| format!("disks[{i}]"))?;
         }
+        for (i, d) in self.model.point_masses.iter().enumerate() {
+            let n = self.node(&d.at)?;
+            let rotating = self.model.rotating(d.at.beam);
+            self.fe.add_disk(n, d.disk, rotating).context_with(|| format!("point_masses[{i}]"))?;
+        }
         Ok(())
     }
 
-    fn springs(&mut self) -> Result<()> {
+    /// The springs' couplings, at their coefficients at rest (a speed table is applied at
+    /// each speed by [`SpindleSystem::apply_speed`]); returns their coupling ids.
+    fn springs(&mut self) -> Result<Vec<usize>> {
+        let mut ids = Vec::with_capacity(self.model.springs.len());
         for (i, s) in self.model.springs.iter().enumerate() {
             let a = self.node(&s.a)?;
             let b = s.b.map(|p| self.node(&p)).transpose()?;
-            self.fe
-                .add_coupling(a, b, Coupling5::diagonal(s.stiffness, s.damping))
-                .context_with(|| format!("springs[{i}]"))?;
+            ids.push(self.fe.add_coupling(a, b, s.law.at_rpm(0.0)).context_with(|| format!("springs[{i}]"))?);
         }
-        Ok(())
+        Ok(ids)
     }
 
     /// Preload: the rigid offsets of every bearing, and for each spring-preloaded set a
@@ -271,14 +290,8 @@ impl Builder<'_> {
                 None => b.housing.map(|p| self.node(&p)).transpose()?,
             };
             let entry = catalogue.get(&b.type_name).context_with(|| format!("bearings[{i}].type"))?;
-            let (law, state) = match b.model {
-                BearingModel::Linear(l) => {
-                    let c = Coupling5::diagonal(
-                        [l.axial, l.radial, l.radial, l.tilt, l.tilt],
-                        [l.axial_damping, l.radial_damping, l.radial_damping, 0.0, 0.0],
-                    );
-                    (BearingLaw::Linear(Box::new(c)), None)
-                }
+            let (law, state) = match &b.model {
+                BearingModel::Linear(l) => (BearingLaw::Linear(Box::new(l.at_rpm(0.0))), None),
                 BearingModel::Jones => {
                     let t = entry.jones_type().context_with(|| format!("bearings[{i}]"))?;
                     let brg = Bearing::new(&t, b.direction, bearing_jones::RaceControl::Both)
@@ -332,11 +345,52 @@ impl SpindleSystem {
         let mut b = Builder::beams(model, &att.per_beam)?;
         b.sleeves()?;
         b.disks()?;
-        b.springs()?;
+        let spring_couplings = b.springs()?;
         let pre = b.preload(&att.spring_sleeves)?;
         let (bearings, states) = b.bearings(catalogue, &pre)?;
         let Builder { fe, meshes, first_node, .. } = b;
-        Ok(SpindleSystem { model: model.clone(), meshes, first_node, fe, bearings, sleeves: pre.sleeves, states })
+        let sleeves = pre.sleeves;
+        Ok(SpindleSystem { model: model.clone(), meshes, first_node, fe, bearings, sleeves, states, spring_couplings })
+    }
+
+    /// Sets the speed-dependent linear springs and bearings (`speed_table`,
+    /// `linear_table`) to their coefficients at spin speed `omega` (rad/s; the table is
+    /// looked up at `|omega|` in rpm). Constant laws are left as built.
+    pub fn apply_speed(&mut self, omega: f64) -> Result<()> {
+        let rpm = omega.abs() * 30.0 / std::f64::consts::PI;
+        for (s, &id) in self.model.springs.iter().zip(&self.spring_couplings) {
+            if s.law.speed_dependent() {
+                self.fe.set_coupling(id, s.law.at_rpm(rpm))?;
+            }
+        }
+        for (b, slot) in self.model.bearings.iter().zip(self.bearings.iter_mut()) {
+            if let (BearingModel::Linear(l), BearingLaw::Linear(c)) = (&b.model, &mut slot.law)
+                && l.speed_dependent()
+            {
+                **c = l.at_rpm(rpm);
+                self.fe.set_coupling(slot.coupling, **c)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Largest relative asymmetry of the assembled stiffness, `max |K - K^T| / max |K|`
+    /// (0 for a symmetric K): cross-coupled springs and bearings (`kyz != kzy`) make K
+    /// non-symmetric (circulatory), and so, slightly, does the Jones tangent. The
+    /// undamped natural modes are those of the symmetric part of K; the damped complex
+    /// modes, the FRF and the time integration keep the whole K.
+    pub fn stiffness_asymmetry(&self) -> Result<f64> {
+        let k = self.fe.assemble()?.stiffness;
+        let (cp, ri, v) = (k.symbolic().col_ptr(), k.symbolic().row_idx(), k.val());
+        let at = |i: usize, j: usize| ri[cp[j]..cp[j + 1]].binary_search(&i).map_or(0.0, |q| v[cp[j] + q]);
+        let (mut kmax, mut skew) = (0.0f64, 0.0f64);
+        for j in 0..k.ncols() {
+            for q in cp[j]..cp[j + 1] {
+                kmax = kmax.max(v[q].abs());
+                skew = skew.max((v[q] - at(j, ri[q])).abs());
+            }
+        }
+        Ok(if kmax > 0.0 { skew / kmax } else { 0.0 })
     }
 
     /// Node at a point (which must have been a mesh point: attachment or `extra`).
@@ -480,6 +534,7 @@ impl SpindleSystem {
     /// one iteration, which keeps the Hertzian contacts from being overshot from the
     /// unloaded start). Leaves every bearing coupling at its tangent at the solution.
     pub fn solve_static(&mut self, omega: f64) -> Result<StaticState> {
+        self.apply_speed(omega)?;
         // Jones bearings carry load only where something loads them: without any preload
         // (and the model has no other static load) they sit at zero-load contact with no
         // stiffness, and the "equilibrium" is a shaft held by nothing
@@ -515,7 +570,12 @@ impl SpindleSystem {
                 );
                 self.bearing_eval(b, &d, &op, &[], &mut o)?;
                 self.scatter_bearing(b, &o.force, -1.0, &mut r);
-                let c = Coupling5 { stiffness: o.stiffness, damping: [[0.0; 5]; 5] };
+                // a linear bearing keeps its damping; a Jones tangent has none
+                let damping = match &self.bearings[b].law {
+                    BearingLaw::Linear(c) => c.damping,
+                    BearingLaw::Jones(_) => [[0.0; 5]; 5],
+                };
+                let c = Coupling5 { stiffness: o.stiffness, damping };
                 self.fe.set_coupling(self.bearings[b].coupling, c)?;
                 outs[b] = o;
             }
@@ -603,7 +663,7 @@ impl SpindleSystem {
         let fe_core::FeError::Singular { what: "stiffness", index, .. } = e else {
             return solve!("static preloaded equilibrium at {rpm} rpm: {e}");
         };
-        let radial_springs = self.model.springs.iter().any(|s| s.stiffness[1] > 0.0 || s.stiffness[2] > 0.0);
+        let radial_springs = self.model.springs.iter().any(|s| s.law.radial());
         let cause = if self.bearings.is_empty() && !radial_springs {
             "the model has no radial support: no bearing and no spring with radial stiffness (springs[].stiffness[1..2]) holds the shaft".to_string()
         } else if !self.all_linear()
@@ -639,6 +699,7 @@ impl SpindleSystem {
     /// Sets every bearing coupling to its tangent at the static state at `omega`
     /// (a static solve for Jones bearings; nothing to do for linear ones).
     pub fn linearise(&mut self, omega: f64) -> Result<Option<StaticState>> {
+        self.apply_speed(omega)?;
         if self.all_linear() {
             for b in &self.bearings {
                 if let BearingLaw::Linear(c) = &b.law {

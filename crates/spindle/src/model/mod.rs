@@ -86,6 +86,14 @@ pub struct SegmentSpec {
     /// Inner diameter (m), `0 <= id < od`.
     #[serde(default)]
     pub id: f64,
+    /// Outer diameter at `x1` (m) of a tapered segment: the diameter varies linearly
+    /// from `od` at `x0`; default `od` (a uniform segment).
+    #[serde(default)]
+    pub od_end: Option<f64>,
+    /// Inner diameter at `x1` (m) of a tapered segment, `0 <= id_end < od_end`; default
+    /// `id`.
+    #[serde(default)]
+    pub id_end: Option<f64>,
     /// Material name (a key of `[materials]`).
     pub material: String,
     /// Number of elements in this segment (overrides the beam's maximum length).
@@ -171,6 +179,26 @@ pub struct DiskSpec {
     pub material: Option<String>,
 }
 
+/// A point mass at any point of a beam: a mass, optionally with the rotary inertias of
+/// a rigid body (a point mass is a disk whose inertias default to zero).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PointMassSpec {
+    /// Label for reports.
+    #[serde(default)]
+    pub name: String,
+    /// Where: `beam@x`.
+    pub at: String,
+    /// Mass (kg), on the three translations.
+    pub mass: f64,
+    /// Diametral moment of inertia (kg m^2), on `rot_y` and `rot_z`; default 0.
+    #[serde(default)]
+    pub diametral_inertia: f64,
+    /// Polar moment of inertia (kg m^2), gyroscopic on a rotating beam; default 0.
+    #[serde(default)]
+    pub polar_inertia: f64,
+}
+
 /// Mass and inertia of a tube over an interval of a beam, without stiffness.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -215,11 +243,99 @@ pub struct SpringSpec {
     pub a: String,
     /// Second point, `beam@x`, or `"ground"`.
     pub b: String,
-    /// Stiffnesses (N/m, N/m, N/m, N m/rad, N m/rad).
-    pub stiffness: [f64; 5],
-    /// Damping coefficients (N s/m, ..., N m s/rad); default zero.
+    /// Stiffness (N/m, N/rad, N m/m, N m/rad): five diagonal values or a 5x5 matrix;
+    /// required unless `speed_table` is given.
     #[serde(default)]
-    pub damping: [f64; 5],
+    pub stiffness: Option<Coeffs5>,
+    /// Damping coefficients (N s/m, ..., N m s/rad), same forms; default zero.
+    #[serde(default)]
+    pub damping: Option<Coeffs5>,
+    /// Stiffness and damping against speed, instead of `stiffness` and `damping`:
+    /// interpolated linearly in rpm, held constant beyond the first and last rows.
+    #[serde(default)]
+    pub speed_table: Vec<SpringRowSpec>,
+}
+
+/// One row of a spring's speed table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpringRowSpec {
+    /// Spindle speed (rpm, >= 0; the magnitude of the run's speed is looked up).
+    pub rpm: f64,
+    /// Stiffness at that speed, as [`SpringSpec::stiffness`].
+    pub stiffness: Coeffs5,
+    /// Damping at that speed; default zero.
+    #[serde(default)]
+    pub damping: Option<Coeffs5>,
+}
+
+/// Linear coefficients on the 5 DOFs `ux, uy, uz, rot_y, rot_z`, written either as five
+/// diagonal values `[kx, ky, kz, k_ry, k_rz]` or as a 5x5 matrix (five rows of five:
+/// row `i` gives the force on DOF `i` per unit displacement of each DOF, e.g. `[1][2]`
+/// is `kyz`). A matrix may be non-symmetric (cross-coupled, circulatory stiffness).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Coeffs5 {
+    /// Diagonal values.
+    Diagonal([f64; 5]),
+    /// Full matrix, `m[row][column]`.
+    Matrix([[f64; 5]; 5]),
+}
+
+impl Coeffs5 {
+    /// The 5x5 matrix.
+    pub fn matrix(&self) -> [[f64; 5]; 5] {
+        match self {
+            Coeffs5::Diagonal(d) => std::array::from_fn(|i| std::array::from_fn(|j| if i == j { d[i] } else { 0.0 })),
+            Coeffs5::Matrix(m) => *m,
+        }
+    }
+}
+
+impl Serialize for Coeffs5 {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Coeffs5::Diagonal(d) => d.serialize(s),
+            Coeffs5::Matrix(m) => m.serialize(s),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Coeffs5 {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Item {
+            Number(f64),
+            Row(Vec<f64>),
+        }
+        let items = Vec::<Item>::deserialize(d)?;
+        let shape = "expected 5 numbers [kx, ky, kz, k_ry, k_rz] or a 5x5 matrix (5 rows of 5 numbers)";
+        let err = |what: String| serde::de::Error::custom(format!("{what}: {shape}"));
+        if items.len() != 5 {
+            return Err(err(format!("{} entries", items.len())));
+        }
+        match &items[0] {
+            Item::Number(_) => {
+                let mut v = [0.0; 5];
+                for (k, it) in items.iter().enumerate() {
+                    let Item::Number(x) = it else { return Err(err(format!("entry {k} is a list"))) };
+                    v[k] = *x;
+                }
+                Ok(Coeffs5::Diagonal(v))
+            }
+            Item::Row(_) => {
+                let mut m = [[0.0; 5]; 5];
+                for (k, it) in items.iter().enumerate() {
+                    let Item::Row(r) = it else { return Err(err(format!("row {k} is a number"))) };
+                    if r.len() != 5 {
+                        return Err(err(format!("row {k} has {} entries", r.len())));
+                    }
+                    m[k].copy_from_slice(r);
+                }
+                Ok(Coeffs5::Matrix(m))
+            }
+        }
+    }
 }
 
 /// How a bearing set is mounted.
@@ -288,6 +404,23 @@ pub struct LinearBearingSpec {
     /// Axial damping (N s/m).
     #[serde(default)]
     pub axial_damping: f64,
+    /// Cross-coupled radial stiffness (N/m): force along y per unit z displacement;
+    /// default 0.
+    #[serde(default)]
+    pub kyz: f64,
+    /// Cross-coupled radial stiffness (N/m): force along z per unit y displacement;
+    /// default 0 (`kzy = -kyz` is the circulatory coupling of a fluid-film or seal).
+    #[serde(default)]
+    pub kzy: f64,
+    /// Cross-coupled radial damping (N s/m), y force per unit z velocity; default 0.
+    #[serde(default)]
+    pub cyz: f64,
+    /// Cross-coupled radial damping (N s/m), z force per unit y velocity; default 0.
+    #[serde(default)]
+    pub czy: f64,
+    /// Speed of this row (rpm, >= 0), in a bearing's `linear_table` only.
+    #[serde(default)]
+    pub rpm: Option<f64>,
 }
 
 /// Which bearing model a bearing uses.
@@ -321,6 +454,10 @@ pub struct BearingSpec {
     /// Stiffness of the linear stand-in.
     #[serde(default)]
     pub linear: Option<LinearBearingSpec>,
+    /// The linear stand-in against speed, instead of `linear`: rows with `rpm`,
+    /// interpolated linearly in rpm and held constant beyond the first and last rows.
+    #[serde(default)]
+    pub linear_table: Vec<LinearBearingSpec>,
 }
 
 /// A set of bearings mounted together (a pair, a triplet ...), with its arrangement and
@@ -389,6 +526,9 @@ pub struct ModelSpec {
     /// Disks.
     #[serde(default)]
     pub disks: Vec<DiskSpec>,
+    /// Point masses.
+    #[serde(default)]
+    pub point_masses: Vec<PointMassSpec>,
     /// Mass sleeves.
     #[serde(default)]
     pub sleeves: Vec<SleeveSpec>,

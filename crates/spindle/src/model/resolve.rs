@@ -24,8 +24,25 @@ pub struct Section {
     pub od: f64,
     /// Inner diameter (m).
     pub id: f64,
+    /// Outer diameter at `x1` (m): equal to `od` unless the segment is tapered.
+    pub od_end: f64,
+    /// Inner diameter at `x1` (m): equal to `id` unless the segment is tapered.
+    pub id_end: f64,
     /// Material.
     pub material: Material,
+}
+
+impl Section {
+    /// Whether the diameters vary along the segment.
+    pub fn tapered(&self) -> bool {
+        self.od_end != self.od || self.id_end != self.id
+    }
+
+    /// Outer and inner diameters (m) at `x` (linear between the ends).
+    pub fn diameters_at(&self, x: f64) -> (f64, f64) {
+        let t = ((x - self.x0) / (self.x1 - self.x0)).clamp(0.0, 1.0);
+        (self.od + (self.od_end - self.od) * t, self.id + (self.id_end - self.id) * t)
+    }
 }
 
 /// A rigid disk at a point.
@@ -66,19 +83,62 @@ pub struct Spring {
     pub a: Point,
     /// Second point, `None` for ground.
     pub b: Option<Point>,
-    /// Stiffnesses on ux, uy, uz, rot_y, rot_z (N/m, N m/rad).
-    pub stiffness: [f64; 5],
-    /// Damping coefficients (N s/m, N m s/rad).
-    pub damping: [f64; 5],
+    /// Its 5x5 stiffness and damping (SI, DOF order `ux, uy, uz, rot_y, rot_z`), possibly
+    /// against speed.
+    pub law: LinearLaw,
+}
+
+/// The 5x5 stiffness and damping of a linear spring or bearing against speed: rows of
+/// `(rpm, coefficients)` in increasing rpm, interpolated linearly in rpm and held constant
+/// beyond the first and last rows. One row is a constant law.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinearLaw {
+    /// `(speed in rpm, stiffness and damping)`, strictly increasing in rpm.
+    pub rows: Vec<(f64, fe_core::Coupling5)>,
+}
+
+impl LinearLaw {
+    /// A law that does not depend on speed.
+    pub fn constant(c: fe_core::Coupling5) -> LinearLaw {
+        LinearLaw { rows: vec![(0.0, c)] }
+    }
+
+    /// The coefficients at a speed (rpm; its magnitude is looked up).
+    pub fn at_rpm(&self, rpm: f64) -> fe_core::Coupling5 {
+        let r = rpm.abs();
+        let k = self.rows.partition_point(|(x, _)| *x <= r);
+        match (k, self.rows.len()) {
+            (0, _) => self.rows[0].1,
+            (k, n) if k == n => self.rows[n - 1].1,
+            (k, _) => {
+                let ((r0, a), (r1, b)) = (&self.rows[k - 1], &self.rows[k]);
+                let t = (r - r0) / (r1 - r0);
+                let mix = |p: &[[f64; 5]; 5], q: &[[f64; 5]; 5]| {
+                    std::array::from_fn(|i| std::array::from_fn(|j| p[i][j] + t * (q[i][j] - p[i][j])))
+                };
+                fe_core::Coupling5 { stiffness: mix(&a.stiffness, &b.stiffness), damping: mix(&a.damping, &b.damping) }
+            }
+        }
+    }
+
+    /// Whether the law depends on speed (more than one row).
+    pub fn speed_dependent(&self) -> bool {
+        self.rows.len() > 1
+    }
+
+    /// Whether some row has radial stiffness (`kyy` or `kzz` > 0).
+    pub fn radial(&self) -> bool {
+        self.rows.iter().any(|(_, c)| c.stiffness[1][1] > 0.0 || c.stiffness[2][2] > 0.0)
+    }
 }
 
 /// The force law of a resolved bearing.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum BearingModel {
     /// Jones' quasi-static model.
     Jones,
-    /// A linear stand-in with these stiffnesses.
-    Linear(LinearBearingSpec),
+    /// A linear stand-in with these coefficients.
+    Linear(LinearLaw),
 }
 
 /// A resolved bearing.
@@ -120,6 +180,8 @@ pub struct Model {
     pub sections: Vec<Vec<Section>>,
     /// Disks.
     pub disks: Vec<PlacedDisk>,
+    /// Point masses (a disk whose inertias default to zero).
+    pub point_masses: Vec<PlacedDisk>,
     /// Mass sleeves.
     pub sleeves: Vec<MassSleeve>,
     /// Springs.
@@ -172,6 +234,7 @@ impl Model {
         check_materials(&spec)?;
         let sections = resolve_beams(&spec)?;
         let disks = resolve_disks(&spec)?;
+        let point_masses = resolve_point_masses(&spec)?;
         let sleeves = resolve_sleeves(&spec)?;
         let springs = resolve_springs(&spec)?;
         let mut bearings = resolve_bearings(&spec)?;
@@ -184,7 +247,7 @@ impl Model {
             ShearSpec::Named(ShearName::None) => ShearCoefficient::None,
             ShearSpec::Value(k) => ShearCoefficient::Value(k),
         };
-        Ok(Model { spec, sections, disks, sleeves, springs, bearings, sets, shear, damping })
+        Ok(Model { spec, sections, disks, point_masses, sleeves, springs, bearings, sets, shear, damping })
     }
 
     /// Index of the beam called `name`.
@@ -362,6 +425,12 @@ fn resolve_segments(spec: &ModelSpec, b: &BeamSpec, f: &str) -> Check<Vec<Sectio
         if s.id >= s.od {
             return Err(format!("{g}.id = {} must be smaller than od = {}", s.id, s.od));
         }
+        let (od_end, id_end) = (s.od_end.unwrap_or(s.od), s.id_end.unwrap_or(s.id));
+        pos(&format!("{g}.od_end"), od_end)?;
+        nonneg(&format!("{g}.id_end"), id_end)?;
+        if id_end >= od_end {
+            return Err(format!("{g}.id_end = {id_end} must be smaller than od_end = {od_end}"));
+        }
         let m = spec.material(&s.material, &format!("{g}.material"))?;
         if s.elements == Some(0) {
             return Err(format!("{g}.elements = 0 must be at least 1"));
@@ -381,14 +450,18 @@ fn resolve_segments(spec: &ModelSpec, b: &BeamSpec, f: &str) -> Check<Vec<Sectio
                 ));
             }
         }
-        out.push(Section { x0: s.x0, x1: s.x1, od: s.od, id: s.id, material: material_of(m) });
+        out.push(Section { x0: s.x0, x1: s.x1, od: s.od, id: s.id, od_end, id_end, material: material_of(m) });
     }
     Ok(out)
 }
 
 /// The mesh size, before anything is allocated (attachment points add a node each).
 fn check_mesh_size(spec: &ModelSpec) -> Check {
-    let points = spec.disks.len() + 2 * spec.sleeves.len() + 2 * spec.springs.len() + 2 * spec.bearings.len();
+    let points = spec.disks.len()
+        + spec.point_masses.len()
+        + 2 * spec.sleeves.len()
+        + 2 * spec.springs.len()
+        + 2 * spec.bearings.len();
     let mut total = points as f64;
     for (i, b) in spec.beams.iter().enumerate() {
         let n = crate::mesh::beam_node_estimate(b);
@@ -431,6 +504,24 @@ fn resolve_disks(spec: &ModelSpec) -> Check<Vec<PlacedDisk>> {
             (None, None) => return Err(format!("{f}: missing `mass` (kg) or `od` (m)")),
         };
         out.push(PlacedDisk { name: d.name.clone(), at, disk });
+    }
+    Ok(out)
+}
+
+fn resolve_point_masses(spec: &ModelSpec) -> Check<Vec<PlacedDisk>> {
+    let mut out = Vec::with_capacity(spec.point_masses.len());
+    for (i, p) in spec.point_masses.iter().enumerate() {
+        let f = format!("point_masses[{i}]");
+        let at = spec.parse_point(&p.at, &format!("{f}.at"))?;
+        pos(&format!("{f}.mass"), p.mass)?;
+        at_most(&format!("{f}.mass"), p.mass, 1e5, "kg")?;
+        for (name, v) in [("diametral_inertia", p.diametral_inertia), ("polar_inertia", p.polar_inertia)] {
+            nonneg(&format!("{f}.{name}"), v)?;
+            at_most(&format!("{f}.{name}"), v, 1e5, "kg m^2")?;
+        }
+        let disk =
+            fe_core::Disk { mass: p.mass, diametral_inertia: p.diametral_inertia, polar_inertia: p.polar_inertia };
+        out.push(PlacedDisk { name: p.name.clone(), at, disk });
     }
     Ok(out)
 }
@@ -505,15 +596,110 @@ fn resolve_springs(spec: &ModelSpec) -> Check<Vec<Spring>> {
         if b.as_ref() == Some(&a) {
             return Err(format!("{f}: a = b = \"{}\" connects a point to itself", s.a));
         }
-        for (k, v) in s.stiffness.iter().enumerate() {
-            nonneg(&format!("{f}.stiffness[{k}]"), *v)?;
-        }
-        for (k, v) in s.damping.iter().enumerate() {
-            nonneg(&format!("{f}.damping[{k}]"), *v)?;
-        }
-        out.push(Spring { name: s.name.clone(), a, b, stiffness: s.stiffness, damping: s.damping });
+        let law = match (&s.stiffness, s.speed_table.is_empty()) {
+            (Some(k), true) => LinearLaw::constant(coupling_of(k, s.damping.as_ref(), &f)?),
+            (None, false) => {
+                if s.damping.is_some() {
+                    return Err(format!("{f}.damping: give the damping in the rows of speed_table"));
+                }
+                let rows = s.speed_table.iter().enumerate().map(|(j, r)| {
+                    let g = format!("{f}.speed_table[{j}]");
+                    Ok((r.rpm, coupling_of(&r.stiffness, r.damping.as_ref(), &g)?))
+                });
+                table_law(rows.collect::<Check<Vec<_>>>()?, &format!("{f}.speed_table"))?
+            }
+            (Some(_), false) => return Err(format!("{f}: give either stiffness/damping or speed_table, not both")),
+            (None, true) => return Err(format!("{f}.stiffness: missing (or a speed_table)")),
+        };
+        out.push(Spring { name: s.name.clone(), a, b, law });
     }
     Ok(out)
+}
+
+/// Checks one set of 5x5 coefficients: every entry finite, the diagonal (direct
+/// stiffness and damping) non-negative; off-diagonal (cross-coupled) terms may have
+/// either sign. `f` is the field path of the owner of `stiffness` and `damping`.
+fn coupling_of(k: &Coeffs5, c: Option<&Coeffs5>, f: &str) -> Check<fe_core::Coupling5> {
+    for (name, v) in [("stiffness", Some(k)), ("damping", c)] {
+        match v {
+            Some(Coeffs5::Diagonal(d)) => {
+                for (j, x) in d.iter().enumerate() {
+                    nonneg(&format!("{f}.{name}[{j}]"), *x)?;
+                }
+            }
+            Some(Coeffs5::Matrix(m)) => {
+                for (r, row) in m.iter().enumerate() {
+                    for (j, x) in row.iter().enumerate() {
+                        let g = format!("{f}.{name}[{r}][{j}]");
+                        if r == j {
+                            nonneg(&g, *x)?;
+                        } else if !x.is_finite() {
+                            return Err(format!("{g} = {x} must be finite"));
+                        }
+                    }
+                }
+            }
+            None => {}
+        }
+    }
+    Ok(fe_core::Coupling5 { stiffness: k.matrix(), damping: c.map_or([[0.0; 5]; 5], Coeffs5::matrix) })
+}
+
+/// A speed table's law: the rows' speeds finite, non-negative and strictly increasing.
+fn table_law(rows: Vec<(f64, fe_core::Coupling5)>, f: &str) -> Check<LinearLaw> {
+    for (j, (rpm, _)) in rows.iter().enumerate() {
+        nonneg(&format!("{f}[{j}].rpm"), *rpm)?;
+        if j > 0 && *rpm <= rows[j - 1].0 {
+            return Err(format!("{f}[{j}].rpm = {rpm} must be greater than the previous row's {}", rows[j - 1].0));
+        }
+    }
+    Ok(LinearLaw { rows })
+}
+
+/// The 5x5 coefficients of a linear bearing row: diagonal `[axial, radial, radial,
+/// tilt, tilt]`, damping `[axial_damping, radial_damping, radial_damping, 0, 0]`, and the
+/// cross-coupled radial terms `kyz`, `kzy`, `cyz`, `czy`.
+fn linear_bearing_coupling(l: &LinearBearingSpec, f: &str) -> Check<fe_core::Coupling5> {
+    for (name, v) in [("radial", l.radial), ("axial", l.axial), ("tilt", l.tilt), ("radial_damping", l.radial_damping)]
+        .into_iter()
+        .chain([("axial_damping", l.axial_damping)])
+    {
+        nonneg(&format!("{f}.{name}"), v)?;
+    }
+    for (name, v) in [("kyz", l.kyz), ("kzy", l.kzy), ("cyz", l.cyz), ("czy", l.czy)] {
+        if !v.is_finite() {
+            return Err(format!("{f}.{name} = {v} must be finite"));
+        }
+    }
+    let mut c = fe_core::Coupling5::diagonal(
+        [l.axial, l.radial, l.radial, l.tilt, l.tilt],
+        [l.axial_damping, l.radial_damping, l.radial_damping, 0.0, 0.0],
+    );
+    (c.stiffness[1][2], c.stiffness[2][1], c.damping[1][2], c.damping[2][1]) = (l.kyz, l.kzy, l.cyz, l.czy);
+    Ok(c)
+}
+
+/// A bearing's linear law from `linear` or `linear_table` (`None` for neither).
+fn linear_bearing_law(b: &BearingSpec, f: &str) -> Check<Option<LinearLaw>> {
+    match (&b.linear, b.linear_table.is_empty()) {
+        (Some(l), true) => {
+            if let Some(r) = l.rpm {
+                return Err(format!("{f}.linear.rpm = {r}: a speed belongs to the rows of linear_table"));
+            }
+            Ok(Some(LinearLaw::constant(linear_bearing_coupling(l, &format!("{f}.linear"))?)))
+        }
+        (None, false) => {
+            let mut rows = Vec::with_capacity(b.linear_table.len());
+            for (j, l) in b.linear_table.iter().enumerate() {
+                let g = format!("{f}.linear_table[{j}]");
+                let rpm = l.rpm.ok_or_else(|| format!("{g}.rpm: missing (the row's speed, rpm)"))?;
+                rows.push((rpm, linear_bearing_coupling(l, &g)?));
+            }
+            table_law(rows, &format!("{f}.linear_table")).map(Some)
+        }
+        (Some(_), false) => Err(format!("{f}: give either linear or linear_table, not both")),
+        (None, true) => Ok(None),
+    }
 }
 
 /// The bearings, with the loading direction of a bearing in no set (+1); the sets give
@@ -535,16 +721,11 @@ fn resolve_bearings(spec: &ModelSpec) -> Check<Vec<PlacedBearing>> {
         {
             return Err(format!("{f}.housing = \"{}\" must be on a stationary beam or \"ground\"", b.housing));
         }
-        if let Some(l) = &b.linear {
-            nonneg(&format!("{f}.linear.radial"), l.radial)?;
-            nonneg(&format!("{f}.linear.axial"), l.axial)?;
-            nonneg(&format!("{f}.linear.tilt"), l.tilt)?;
-            nonneg(&format!("{f}.linear.radial_damping"), l.radial_damping)?;
-            nonneg(&format!("{f}.linear.axial_damping"), l.axial_damping)?;
-        }
-        let model = match (b.model, b.linear) {
+        let model = match (b.model, linear_bearing_law(b, &f)?) {
             (BearingModelKind::Linear, None) => {
-                return Err(format!("{f}.linear: missing; `model = \"linear\"` needs radial/axial stiffnesses"));
+                return Err(format!(
+                    "{f}.linear: missing; `model = \"linear\"` needs radial/axial stiffnesses (linear or linear_table)"
+                ));
             }
             (BearingModelKind::Linear, Some(l)) => BearingModel::Linear(l),
             (BearingModelKind::Jones, _) => BearingModel::Jones,
@@ -670,14 +851,14 @@ fn check_radial_support(spec: &ModelSpec, springs: &[Spring], bearings: &[Placed
     let end = |p: &Option<Point>| p.map_or(nb, |p| p.beam);
     let mut edges: Vec<(usize, usize)> = Vec::new();
     for s in springs {
-        if s.stiffness[1] > 0.0 || s.stiffness[2] > 0.0 {
+        if s.law.radial() {
             edges.push((s.a.beam, end(&s.b)));
         }
     }
     for b in bearings {
-        let radial = match b.model {
+        let radial = match &b.model {
             BearingModel::Jones => true,
-            BearingModel::Linear(l) => l.radial > 0.0,
+            BearingModel::Linear(l) => l.radial(),
         };
         if radial {
             edges.push((b.shaft.beam, end(&b.housing)));
@@ -700,7 +881,7 @@ fn check_radial_support(spec: &ModelSpec, springs: &[Spring], bearings: &[Placed
     }
     match (0..nb).find(|&i| !held[i]) {
         Some(i) => Err(format!(
-            "beams[{i}] (`{}`) has no radial support: no chain of bearings or springs with radial stiffness (stiffness[1], stiffness[2]) connects it to ground",
+            "beams[{i}] (`{}`) has no radial support: no chain of bearings or springs with radial stiffness (ky or kz > 0: stiffness[1], stiffness[2] or a matrix's [1][1], [2][2]) connects it to ground",
             spec.beams[i].name
         )),
         None => Ok(()),
