@@ -7,7 +7,9 @@ use faer::linalg::solvers::Solve;
 use super::common::{Sp, check_square, norm1};
 use crate::FeError;
 
-/// Solves `K x = f` by sparse Cholesky (`K` symmetric positive definite).
+/// Solves `K x = f` by sparse Cholesky (`K` symmetric positive definite), or by sparse
+/// LU when `K` is not exactly symmetric (cross-coupled supports, bearing tangents): a
+/// Cholesky factorisation reads one triangle only and would solve with the wrong matrix.
 ///
 /// A singular `K` (an unconstrained rigid-body motion, a node without stiffness) is reported
 /// as [`FeError::Singular`]: either the factorisation meets a non-positive pivot, or (round-off
@@ -24,14 +26,20 @@ pub fn static_solve(k: &Sp, f: &[f64]) -> Result<Vec<f64>, FeError> {
         return Err(FeError::invalid("static_solve: f", *v, "load vector must be finite"));
     }
     let hint = "unconstrained rigid-body motion or DOF without stiffness";
-    let llt = k.sp_cholesky(Side::Lower).map_err(|e| match e {
-        faer::sparse::linalg::LltError::Numeric(faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot {
-            index,
-        }) => FeError::Singular { what: "stiffness", index, hint },
-        _ => FeError::Numerical("sparse Cholesky of K"),
-    })?;
     let mut x = Mat::<f64>::from_fn(n, 1, |i, _| f[i]);
-    llt.solve_in_place(x.as_mut());
+    if matches!(super::real_modes::symmetric_part(k)?, std::borrow::Cow::Borrowed(_)) {
+        let llt = k.sp_cholesky(Side::Lower).map_err(|e| match e {
+            faer::sparse::linalg::LltError::Numeric(
+                faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot { index },
+            ) => FeError::Singular { what: "stiffness", index, hint },
+            _ => FeError::Numerical("sparse Cholesky of K"),
+        })?;
+        llt.solve_in_place(x.as_mut());
+    } else {
+        // a singular K shows as a non-finite or huge solution, caught below
+        let lu = k.sp_lu().map_err(|_| FeError::Singular { what: "stiffness", index: 0, hint })?;
+        lu.solve_in_place(x.as_mut());
+    }
     let xs: Vec<f64> = (0..n).map(|i| x[(i, 0)]).collect();
     let f1: f64 = f.iter().map(|v| v.abs()).sum();
     let x1: f64 = xs.iter().map(|v| v.abs()).sum();
