@@ -503,3 +503,60 @@ fn the_features_example_loads_and_has_its_features() {
     let cm = s.complex_modes(w, 6).unwrap();
     assert!(cm.frequencies_hz.iter().all(|f| f.is_finite() && *f > 0.0));
 }
+
+/// The time simulation of the features example (linear bearings, one cross-coupled,
+/// damped; a seal spring with a speed table) against the same spindle with each bearing
+/// replaced by the spring of the same 5x5 stiffness and damping: the bearings act
+/// through the integrator's nonlinearity, the springs in its linear part (with their
+/// non-symmetric K), so the two runs are two computations of one response.
+#[test]
+fn simulated_linear_bearings_equal_the_springs_of_the_same_coefficients() {
+    use spindle_dynamics::simulate::{CaseSpec, RunOptions, run_case};
+    let dir = std::env::temp_dir().join(format!("spindle-features-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let model =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/spindles/features.toml"))
+            .unwrap();
+    let start = model.find("[[bearings]]").unwrap();
+    let end = model.find("# a labyrinth seal").unwrap();
+    let springs = r#"[[springs]]
+a = "shaft@0.08"
+b = "ground"
+stiffness = [5.0e7, 2.0e8, 2.0e8, 0.0, 0.0]
+damping = [0.0, 2000.0, 2000.0, 0.0, 0.0]
+[[springs]]
+a = "shaft@0.28"
+b = "ground"
+stiffness = [[0, 0, 0, 0, 0], [0, 1.2e8, 2.0e6, 0, 0], [0, -2.0e6, 1.2e8, 0, 0], [0, 0, 0, 0, 0], [0, 0, 0, 0, 0]]
+damping = [0.0, 1500.0, 1500.0, 0.0, 0.0]
+
+"#;
+    std::fs::write(dir.join("bearings.toml"), &model).unwrap();
+    std::fs::write(dir.join("springs.toml"), format!("{}{springs}{}", &model[..start], &model[end..])).unwrap();
+    let run = |file: &str, full: bool| {
+        let text = format!(
+            "model = \"{file}\"\nspeed_rpm = 15000.0\nduration = 0.004\ndt = 1e-5\n[[unbalance]]\nat = \"shaft@0.0\"\nforce = 50.0\n[[outputs]]\nat = \"shaft@0.0\"\ndirections = [\"y\", \"z\"]\n"
+        );
+        let case: CaseSpec = toml::from_str(&text).unwrap();
+        let opts = RunOptions { full, ..Default::default() };
+        let r = run_case(&case, &dir.join("case.toml"), &Catalogue::builtin(), opts).unwrap_or_else(|e| panic!("{e}"));
+        (r.column("shaft@0.0:y:disp").unwrap(), r.column("shaft@0.0:z:disp").unwrap())
+    };
+    let (by, bz) = run("bearings.toml", true);
+    let (sy, sz) = run("springs.toml", true);
+    let amp = by.iter().chain(&bz).fold(0.0f64, |a, v| a.max(v.abs()));
+    assert!(amp > 0.0);
+    // the same linear equations, solved once with the supports in the condensed Newton
+    // (converged to round-off: they are linear) and once in the factorised matrix:
+    // measured 4e-13 of the amplitude (with the bearings' damping dropped, as before it
+    // was kept, 1.8e-2)
+    let diff = by.iter().zip(&sy).chain(bz.iter().zip(&sz)).fold(0.0f64, |a, (p, q)| a.max((p - q).abs()));
+    assert!(diff <= 1e-10 * amp, "bearings vs springs: {diff:e} of {amp:e}");
+    let (ry, rz) = run("bearings.toml", false);
+    let rd = ry.iter().zip(&by).chain(rz.iter().zip(&bz)).fold(0.0f64, |a, (p, q)| a.max((p - q).abs()));
+    // the default reduced-order run: the same, its boundary holds every support DOF
+    // (measured 1e-12 on this steady-state start)
+    assert!(rd <= 1e-8 * amp, "reduced vs full: {rd:e} of {amp:e}");
+    println!("full: bearings vs springs {:e}; reduced vs full {:e} (of the amplitude)", diff / amp, rd / amp);
+    std::fs::remove_dir_all(&dir).ok();
+}

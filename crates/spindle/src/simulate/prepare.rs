@@ -219,7 +219,9 @@ pub(super) fn rayleigh(sys: &mut SpindleSystem, omega: f64) -> Result<RayleighFi
 /// The linear structure of the time integration: the model without bearings (they act
 /// through the nonlinearity) at the run's speed, `M`, `K_s` (with `K_P` and, if asked,
 /// `-w^2 M_C`) and the damping `C = C_s + w G + alpha M + beta K_t` (`K_t` with the
-/// bearing tangents at the static state). Leaves the bearing couplings at zero.
+/// bearing tangents at the static state) with the linear bearings' own damping.
+/// Leaves the bearing couplings without stiffness (the bearings' forces act through the
+/// nonlinearity), a linear bearing's with its damping.
 pub(super) struct Structure {
     /// `M` (kg) and `K_s` (N/m); `lin.c` is the structural and gyroscopic part alone.
     pub lin: LinearSystem,
@@ -236,7 +238,11 @@ pub(super) fn structure(
 ) -> Result<Structure> {
     for b in 0..sys.bearings.len() {
         let id = sys.bearings[b].coupling;
-        sys.fe.set_coupling(id, Coupling5::diagonal([0.0; 5], [0.0; 5]))?;
+        let damping = match &sys.bearings[b].law {
+            crate::system::BearingLaw::Linear(c) => c.damping,
+            crate::system::BearingLaw::Jones(_) => [[0.0; 5]; 5],
+        };
+        sys.fe.set_coupling(id, Coupling5 { stiffness: [[0.0; 5]; 5], damping })?;
     }
     let lin = sys.fe.assemble()?.at_speed(omega, sys.model.spec.centrifugal_softening);
     let c = add_sparse(&[(1.0, &lin.c), (alpha, &lin.m), (beta, &lin_t.k)])?;
