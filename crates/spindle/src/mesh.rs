@@ -5,7 +5,8 @@
 //! consecutive such points is divided evenly into elements no longer than the beam's
 //! maximum element length (or, for a segment with `elements = N`, into about N
 //! elements over the whole segment, shared between its intervals by length). Every
-//! element lies inside one segment, so it has one section.
+//! element lies inside one segment, so it has one section: uniform, or for a tapered
+//! segment the segment's linear taper between the element's end diameters.
 
 use crate::model::{BeamSpec, DEFAULT_MAX_ELEMENT_LENGTH, POSITION_TOL};
 
