@@ -72,6 +72,20 @@ fn tapered_matrices_are_symmetric_and_carry_the_frustum_inertia() {
             let q = m[a][a] + m[b][b] + 2.0 * m[a][b];
             assert!((q / mass - 1.0).abs() < 1e-14, "rigid translation {a}: {q} vs {mass}");
         }
+        // the polar inertia between the rigid rotations (rot_z: uy = x, rot_z = 1; rot_y:
+        // uz = -x, rot_y = 1) is rho pi / 32 int (od^4 - id^4) dx, and for a diameter
+        // linear from a to b, int d^4 = L (a^4 + a^3 b + a^2 b^2 + a b^3 + b^4) / 5
+        let quartic = |d: [f64; 2]| {
+            let (a, b) = (d[0], d[1]);
+            l * (a.powi(4) + a.powi(3) * b + a * a * b * b + a * b.powi(3) + b.powi(4)) / 5.0
+        };
+        let polar = STEEL.density * PI / 32.0 * (quartic(od) - quartic(id));
+        let rz = [0.0, 0.0, 0.0, 0.0, 1.0, 0.0, l, 0.0, 0.0, 1.0];
+        let ry = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, -l, 1.0, 0.0];
+        let g = t.gyroscopic();
+        // with the sign of a disk, G[rot_y][rot_z] = +Ip
+        let grr: f64 = (0..10).map(|i| (0..10).map(|j| ry[i] * g[i][j] * rz[j]).sum::<f64>()).sum();
+        assert!((grr / polar - 1.0).abs() < 1e-13, "polar inertia {grr} vs {polar}");
         // K has the rigid translations in its null space
         let k = t.stiffness();
         for (a, b) in [(0, 5), (1, 6), (2, 7)] {
@@ -254,4 +268,21 @@ fn tapered_timoshenko_cantilever_matches_a_fine_stepped_mesh() {
         assert!((eb[j] - s).abs() / s > 1e-2, "mode {j}: shear effect too small to test");
     }
     println!("stubby cone with shear (Hz): tapered {t2:?}, stepped {s2:?}, Euler-Bernoulli {eb:?}");
+}
+
+#[test]
+fn invalid_tapered_elements_name_the_field() {
+    let mut m = FeModel::new();
+    m.add_nodes(2);
+    for (el, field) in [
+        (tapered(0.1, [0.05, 0.02], [0.01, 0.03], ShearCoefficient::Hutchinson), "beam.inner_diameter"),
+        (tapered(0.1, [0.05, -0.02], [0.0, 0.0], ShearCoefficient::Hutchinson), "beam.outer_diameter"),
+        (tapered(f64::NAN, [0.05, 0.04], [0.0, 0.0], ShearCoefficient::Hutchinson), "beam.length"),
+    ] {
+        let e = m.add_tapered_beam(0, 1, el, false, 0.0).unwrap_err().to_string();
+        assert!(e.contains(field), "{e} should name {field}");
+    }
+    let ok = tapered(0.1, [0.05, 0.04], [0.0, 0.0], ShearCoefficient::Hutchinson);
+    assert!(m.add_tapered_beam(0, 1, ok, false, f64::INFINITY).unwrap_err().to_string().contains("beam.axial_force"));
+    assert!(m.add_tapered_beam(0, 0, ok, false, 0.0).is_err());
 }

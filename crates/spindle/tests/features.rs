@@ -320,7 +320,13 @@ fn circulatory_spring_matches_the_two_dof_closed_form_and_its_stability_onset() 
         let least = cm.damping_ratios[..2].iter().copied().fold(f64::INFINITY, f64::min);
         assert_eq!(least > 0.0, stable, "q = {q}: damping ratios {:?}", &cm.damping_ratios[..2]);
         if q > 0.0 {
+            // max |K - K^T| / max |K| = 2 q over the stub's largest stiffness entry
             assert!(s.stiffness_asymmetry().unwrap() > 0.0);
+        }
+        // the undamped modes are those of the symmetric part: the skew q drops out
+        let f = s.natural_modes(0.0, 2).unwrap().frequencies_hz;
+        for fj in f {
+            assert!((fj / (wn / (2.0 * PI)) - 1.0).abs() < 1e-8, "q = {q}: undamped {fj} Hz vs {} Hz", wn / (2.0 * PI));
         }
     }
 }
