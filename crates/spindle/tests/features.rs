@@ -414,12 +414,25 @@ stiffness = [[4e7, 0, 0, 0, 0], [0, 1e6, 2e5, 0, 0], [0, -2e5, 1e6, 0, 0], [0, 0
 damping = [[0, 0, 0, 0, 0], [0, 40, 5, 0, 0], [0, -5, 40, 0, 0], [0, 0, 0, 0, 0], [0, 0, 0, 0, 0]]
 "#,
     );
-    let (mut a, mut b) = (system(&bearing), system(&spring));
-    let w = a.omega_from_rpm(3000.0);
-    let (ca, cb) = (a.complex_modes(w, 4).unwrap(), b.complex_modes(w, 4).unwrap());
-    for j in 0..4 {
-        assert!((ca.eigenvalues[j] - cb.eigenvalues[j]).norm() < 1e-10 * cb.eigenvalues[j].norm());
+    // the same bearing given by its full matrices
+    let matrices = bearing.replace(
+        "linear = { radial = 1e6, axial = 4e7, tilt = 1e5, radial_damping = 40, kyz = 2e5, kzy = -2e5, cyz = 5, czy = -5 }",
+        &format!(
+            "linear = {{ {} }}",
+            spring.split("[[springs]]").nth(1).unwrap().lines().skip(3).collect::<Vec<_>>().join(", ")
+        ),
+    );
+    assert_ne!(matrices, bearing);
+    let w = system(&bearing).omega_from_rpm(3000.0);
+    let cb = system(&spring).complex_modes(w, 4).unwrap();
+    for text in [&bearing, &matrices] {
+        let ca = system(text).complex_modes(w, 4).unwrap();
+        for j in 0..4 {
+            // the same matrices assembled: equal to round-off
+            assert!((ca.eigenvalues[j] - cb.eigenvalues[j]).norm() < 1e-10 * cb.eigenvalues[j].norm());
+        }
     }
+    let ca = system(&bearing).complex_modes(w, 4).unwrap();
     assert!(ca.damping_ratios[0] < 0.0 || ca.damping_ratios[1] < 0.0, "kyz = 2e5 > c wn = 1.3e4: unstable");
 }
 
@@ -489,6 +502,16 @@ fn bad_linear_supports_name_the_field_and_value() {
         ("linear_table = [ { radial = 1e6, axial = 1e6 } ]", "bearings[0].linear_table[0].rpm: missing"),
         ("linear_table = [ { rpm = -5, radial = 1e6, axial = 1e6 } ]", "bearings[0].linear_table[0].rpm = -5"),
         ("linear_table = [ { rpm = 0, radial = -1e6, axial = 1e6 } ]", "bearings[0].linear_table[0].radial = -1000000"),
+        ("linear = { axial = 1e6 }", "bearings[0].linear.radial: missing (N/m)"),
+        (
+            "linear = { radial = 1e6, stiffness = [1, 1, 1, 1, 1] }",
+            "bearings[0].linear: give either the stiffness/damping",
+        ),
+        ("linear = { stiffness = [1, 1, -1, 1, 1] }", "bearings[0].linear.stiffness[2] = -1"),
+        (
+            "linear = { radial = 1e6, axial = 1e6, damping = [1, 1, 1, 1, 1] }",
+            "bearings[0].linear.damping: a damping matrix",
+        ),
     ] {
         let e = model_error(&b(lin));
         assert!(e.contains(needle), "expected `{needle}` in: {e}");

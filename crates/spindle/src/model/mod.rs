@@ -391,10 +391,12 @@ pub const DEFAULT_SLEEVE_RADIAL_STIFFNESS: f64 = 1e9;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LinearBearingSpec {
-    /// Radial stiffness, each of y and z (N/m).
-    pub radial: f64,
-    /// Axial stiffness (N/m).
-    pub axial: f64,
+    /// Radial stiffness, each of y and z (N/m); required unless `stiffness` is given.
+    #[serde(default)]
+    pub radial: Option<f64>,
+    /// Axial stiffness (N/m); required unless `stiffness` is given.
+    #[serde(default)]
+    pub axial: Option<f64>,
     /// Tilt stiffness, each of rot_y and rot_z (N m/rad).
     #[serde(default)]
     pub tilt: f64,
@@ -418,6 +420,13 @@ pub struct LinearBearingSpec {
     /// Cross-coupled radial damping (N s/m), z force per unit y velocity; default 0.
     #[serde(default)]
     pub czy: f64,
+    /// The full 5x5 stiffness on the relative displacement `ux, uy, uz, rot_y, rot_z`
+    /// (as a spring's [`SpringSpec::stiffness`]), instead of the named coefficients.
+    #[serde(default)]
+    pub stiffness: Option<Coeffs5>,
+    /// The full 5x5 damping, with `stiffness`; default zero.
+    #[serde(default)]
+    pub damping: Option<Coeffs5>,
     /// Speed of this row (rpm, >= 0), in a bearing's `linear_table` only.
     #[serde(default)]
     pub rpm: Option<f64>,

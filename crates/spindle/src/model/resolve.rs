@@ -656,11 +656,27 @@ fn table_law(rows: Vec<(f64, fe_core::Coupling5)>, f: &str) -> Check<LinearLaw> 
     Ok(LinearLaw { rows })
 }
 
-/// The 5x5 coefficients of a linear bearing row: diagonal `[axial, radial, radial,
-/// tilt, tilt]`, damping `[axial_damping, radial_damping, radial_damping, 0, 0]`, and the
+/// The 5x5 coefficients of a linear bearing row: the `stiffness`/`damping` matrices,
+/// or from the named coefficients the diagonal `[axial, radial, radial, tilt, tilt]`,
+/// damping `[axial_damping, radial_damping, radial_damping, 0, 0]`, and the
 /// cross-coupled radial terms `kyz`, `kzy`, `cyz`, `czy`.
 fn linear_bearing_coupling(l: &LinearBearingSpec, f: &str) -> Check<fe_core::Coupling5> {
-    for (name, v) in [("radial", l.radial), ("axial", l.axial), ("tilt", l.tilt), ("radial_damping", l.radial_damping)]
+    let named = [l.tilt, l.radial_damping, l.axial_damping, l.kyz, l.kzy, l.cyz, l.czy];
+    match (&l.stiffness, l.radial, l.axial) {
+        (Some(k), None, None) if named.iter().all(|v| *v == 0.0) => return coupling_of(k, l.damping.as_ref(), f),
+        (Some(_), _, _) => {
+            return Err(format!(
+                "{f}: give either the stiffness/damping matrices or the named coefficients (radial, axial, tilt, ...), not both"
+            ));
+        }
+        (None, _, _) if l.damping.is_some() => {
+            return Err(format!("{f}.damping: a damping matrix needs the stiffness matrix (stiffness)"));
+        }
+        _ => {}
+    }
+    let radial = l.radial.ok_or_else(|| format!("{f}.radial: missing (N/m), or give the stiffness matrix"))?;
+    let axial = l.axial.ok_or_else(|| format!("{f}.axial: missing (N/m), or give the stiffness matrix"))?;
+    for (name, v) in [("radial", radial), ("axial", axial), ("tilt", l.tilt), ("radial_damping", l.radial_damping)]
         .into_iter()
         .chain([("axial_damping", l.axial_damping)])
     {
@@ -672,7 +688,7 @@ fn linear_bearing_coupling(l: &LinearBearingSpec, f: &str) -> Check<fe_core::Cou
         }
     }
     let mut c = fe_core::Coupling5::diagonal(
-        [l.axial, l.radial, l.radial, l.tilt, l.tilt],
+        [axial, radial, radial, l.tilt, l.tilt],
         [l.axial_damping, l.radial_damping, l.radial_damping, 0.0, 0.0],
     );
     (c.stiffness[1][2], c.stiffness[2][1], c.damping[1][2], c.damping[2][1]) = (l.kyz, l.kzy, l.cyz, l.czy);
