@@ -193,7 +193,7 @@ fn implausible_models_name_the_field() {
         ("nu", "poisson_ratio = 0.3", "poisson_ratio = -0.9999999", "materials.steel.poisson_ratio = -0.9999999"),
         ("rho", "density = 7850.0", "density = 1e9", "materials.steel.density = 1e9"),
         ("pre", "offset = 10e-6", "offset = 0.01", "bearing_sets[0].preload.offset = 0.01"),
-        ("sets", "[[bearing_sets]]\nname = \"front pair\"", "[[bearing_sets_removed]]\nname = \"x\"", "unknown field"),
+        ("sets", "[[bearing_sets]]\nname = \"front pair\"", "[[bearing_set]]\nname = \"x\"", "unknown field"),
         // a lumped part far beyond any spindle's: a unit mistake, named before the build
         ("disk", "thickness = 0.017", "thickness = 1e300", "disks[0].thickness = 1e300 is above 1e1 m"),
         ("mass", "mass = 0.13", "mass = 1e12", "mass = 1e12 is above 1e5 kg"),
