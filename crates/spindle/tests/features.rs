@@ -486,6 +486,11 @@ fn bad_linear_supports_name_the_field_and_value() {
             s("[1, 1, 1, 1, 1]").replace("damping = [0, 0, 0, 0, 0]", "speed_table = [ { rpm = 0, stiffness = [1, 1, 1, 1, 1] } ]"),
             "springs[0]: give either stiffness/damping or speed_table, not both".to_string(),
         ),
+        (
+            s("[1, 1, 1, 1, 1]").replace("stiffness = [1, 1, 1, 1, 1]\n", "speed_table = [ { rpm = 0, stiffness = [1, 1, 1, 1, 1] } ]\n"),
+            "springs[0].damping: give the damping in the rows of speed_table".to_string(),
+        ),
+        (s("[1, 1, 1, 1, 1]").replace("stiffness = [1, 1, 1, 1, 1]\n", ""), "springs[0].stiffness: missing".to_string()),
     ];
     for (text, needle) in cases {
         let e = model_error(&text);
