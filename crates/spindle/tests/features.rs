@@ -247,9 +247,10 @@ fn bad_tapers_name_the_field() {
 // ---------------------------------------------------------------- cross-coupled supports
 
 /// A 10 kg point mass on a short stiff steel stub (20 mm long, 20 mm in diameter, 49 g,
-/// two elements; its free-free bending modes near 200 kHz, so that at the 50 Hz of the
-/// translation modes the stub bends by (50 / 2e5)^2 of its motion), held at its centre
-/// by one spring to ground with the given stiffness and damping (TOML values).
+/// two elements; each half, a 10 mm cantilever from the centre, bends and shears above
+/// 30 kHz, so that at the 50 Hz of the translation modes the stub bends by less than
+/// (50 / 3e4)^2 of its motion), held at its centre by one spring to ground with the
+/// given stiffness and damping (TOML values).
 fn mass_on_spring(stiffness: &str, damping: &str) -> String {
     format!(
         r#"
@@ -300,8 +301,8 @@ fn circulatory_roots(m: f64, k: f64, q: f64, c: f64) -> Vec<c64> {
 #[test]
 fn circulatory_spring_matches_the_two_dof_closed_form_and_its_stability_onset() {
     let (m, k, c) = (translating_mass(), 1e6, 40.0);
-    // tolerance: the stub's bending, (50 Hz / 200 kHz)^2 = 6e-8 of its 0.5 % share of
-    // the mass (3e-10), and the eigen-solver's round-off on the stub's stiff, nearly
+    // tolerance: the stub's bending, (50 Hz / 30 kHz)^2 = 3e-6 of its 0.5 % share of
+    // the mass (1e-8 at most), and the eigen-solver's round-off on the stub's stiff, nearly
     // massless end rotations (measured 1e-9 to 3e-9 on these roots): 1e-8
     let wn = (k / m).sqrt();
     // onset: the forward root's real part vanishes when q = c wn
@@ -593,4 +594,34 @@ damping = [0.0, 1500.0, 1500.0, 0.0, 0.0]
     assert!(rd <= 1e-8 * amp, "reduced vs full: {rd:e} of {amp:e}");
     println!("full: bearings vs springs {:e}; reduced vs full {:e} (of the amplitude)", diff / amp, rd / amp);
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A point mass's inertias against the closed form of a rigid rotor tilting on a
+/// spring: `Id w^2 -/+ Ip W w - k_t = 0` for the forward and backward tilt whirl at spin
+/// speed `W`, with `Id`, `Ip` the point mass's plus the stub's (a rigid rotation is
+/// exact in the element's interpolation: `rho A L^3 / 12 + rho I L` and `2 rho I L`).
+#[test]
+fn point_mass_inertias_give_the_gyroscopic_tilt_whirl_of_a_rigid_rotor() {
+    let text =
+        mass_on_bearing("[[springs]]\na = \"rotor@0.01\"\nb = \"ground\"\nstiffness = [4e7, 1e6, 1e6, 1e5, 1e5]\n")
+            .replace("diametral_inertia = 0.01\n", "diametral_inertia = 0.01\npolar_inertia = 0.015\n");
+    let (rho, l, d) = (7850.0, 0.02f64, 0.02f64);
+    let (a, i) = (PI * d * d / 4.0, PI * d.powi(4) / 64.0);
+    let id = 0.01 + rho * a * l.powi(3) / 12.0 + rho * i * l;
+    let ip = 0.015 + 2.0 * rho * i * l;
+    let kt = 1e5;
+    let mut s = system(&text);
+    for rpm in [0.0, 8000.0, 20000.0] {
+        let w = s.omega_from_rpm(rpm);
+        let cm = s.complex_modes(w, 8).unwrap();
+        for sign in [1.0, -1.0] {
+            let g = sign * ip * w;
+            let exact = (g + (g * g + 4.0 * id * kt).sqrt()) / (2.0 * id) / (2.0 * PI);
+            let fe = cm.frequencies_hz.iter().min_by(|x, y| (*x - exact).abs().total_cmp(&(*y - exact).abs())).unwrap();
+            // the stub bends by less than (f / 30 kHz)^2 of its motion and carries 3e-4 of
+            // the inertia: 2e-7 at the 812 Hz forward whirl of 20000 rpm (measured 1.6e-8
+            // there, 1e-9 and below at the lower speeds)
+            assert!((fe / exact - 1.0).abs() < 2e-7, "{rpm} rpm, sign {sign}: {fe} Hz vs {exact} Hz");
+        }
+    }
 }
