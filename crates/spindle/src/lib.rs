@@ -17,6 +17,7 @@
 // lets modules refer to this crate as `spindle_dynamics::...`
 extern crate self as spindle_dynamics;
 
+pub mod analysis;
 pub mod catalogue;
 pub mod error;
 pub mod measurement;

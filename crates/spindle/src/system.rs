@@ -687,14 +687,14 @@ impl SpindleSystem {
 
     /// Damped gyroscopic complex modes at `omega`.
     ///
-    /// On the reduced modal basis of [`reduced_basis_size`] modes, with the structural
-    /// damping projected on it ([`analysis::complex_modes_damped`]): no `n x n` matrix is
-    /// built, so fine meshes beyond the dense limit run too.
+    /// On a reduced modal basis, from [`reduced_basis_size`] modes doubled until the
+    /// eigenvalues are converged ([`crate::analysis::converged_complex_modes`]), with the
+    /// structural damping projected on it ([`analysis::complex_modes_damped`]): no
+    /// `n x n` matrix is built, so fine meshes beyond the dense limit run too.
     pub fn complex_modes(&mut self, omega: f64, n_modes: usize) -> Result<ComplexModes> {
         let sys = self.linear_system_sparse(omega)?;
         let pairs = self.whirl_pairs();
-        let nb = reduced_basis_size(n_modes, self.n_dof());
-        Ok(analysis::complex_modes_damped(&sys, &self.damping_model(), n_modes, &pairs, nb)?)
+        Ok(crate::analysis::converged_complex_modes(&sys, &self.damping_model(), n_modes, &pairs)?.0)
     }
 
     /// Receptance `out / in` (m/N or rad/(N m) ...) at frequencies `freqs_hz`, speed
@@ -714,9 +714,10 @@ impl SpindleSystem {
     }
 }
 
-/// Size of the modal basis for reduced complex-mode analyses: 4x the number of modes
-/// asked for, at least 40, at most the number of DOFs (the reduced-vs-full test of
-/// fe-core shows the lowest modes converged to < 1e-4 with such a basis).
+/// Starting size of the modal basis for reduced complex-mode analyses: 4x the number of
+/// modes asked for, at least 40, at most the number of DOFs (the lowest modes converge
+/// to about 1e-4 with such a basis; [`crate::analysis::converged_complex_modes`] doubles
+/// it until they are converged).
 pub fn reduced_basis_size(n_modes: usize, n_dof: usize) -> usize {
     (4 * n_modes).max(40).min(n_dof)
 }

@@ -6,7 +6,12 @@ use faer::sparse::linalg::lu::{NumericLu, SymbolicLu, factorize_symbolic_lu};
 use faer::sparse::{SparseColMat, SymbolicSparseColMat, Triplet};
 use faer::{Mat, MatMut, Par, c64};
 
-use super::common::{Sp, check_square};
+use faer::linalg::solvers::Solve;
+
+use super::common::{Extra, Sp, check_square, project};
+use super::receptance::frf_basis_size;
+use super::{Damping, natural_modes, static_solve};
+use crate::LinearSystem;
 use crate::FeError;
 
 /// The dynamic stiffness `Z(w) = K - w^2 M + i w C` on the union pattern of `M`, `C`,
@@ -150,6 +155,75 @@ pub fn harmonic_response(m: &Sp, c: &Sp, k: &Sp, w: f64, f: &[c64]) -> Result<Ve
     let x: Vec<c64> = (0..n).map(|i| x[(i, 0)]).collect();
     if let Some(i) = x.iter().position(|v| !(v.re.is_finite() && v.im.is_finite())) {
         return Err(singular(i));
+    }
+    Ok(x)
+}
+
+/// Steady-state response to the harmonic load `f` (as [`harmonic_response`]) of
+/// `M q'' + (C + C_s) q' + K q = Re(f e^{i w t})`, with the structural damping `C_s`
+/// given as a [`Damping`] model: [`Damping::None`] and [`Damping::Rayleigh`] are the
+/// exact sparse solve (`C_s = alpha M + beta K` is sparse); modal damping, which has no
+/// sparse matrix, is modal superposition on the undamped modes up to 5 times `w` (the
+/// basis of [`receptance_damped`](super::receptance_damped)) with the damping projected
+/// exactly on them, plus the static residual `K^{-1} f - Phi Lambda^{-1} Phi^T f` of
+/// the truncated modes.
+pub fn harmonic_response_damped(sys: &LinearSystem, damping: &Damping, w: f64, f: &[c64]) -> Result<Vec<c64>, FeError> {
+    match damping {
+        Damping::None => harmonic_response(&sys.m, &sys.c, &sys.k, w, f),
+        Damping::Rayleigh { alpha, beta } => {
+            for (what, v) in [("damping.alpha", *alpha), ("damping.beta", *beta)] {
+                if !v.is_finite() || v < 0.0 {
+                    return Err(FeError::invalid(what, v, "must be finite and >= 0"));
+                }
+            }
+            let c = crate::sparse::add(&[(1.0, &sys.c), (*alpha, &sys.m), (*beta, &sys.k)])?;
+            harmonic_response(&sys.m, &c, &sys.k, w, f)
+        }
+        _ => harmonic_modal(sys, damping, w, f),
+    }
+}
+
+/// The modal-superposition path of [`harmonic_response_damped`].
+fn harmonic_modal(sys: &LinearSystem, damping: &Damping, w: f64, f: &[c64]) -> Result<Vec<c64>, FeError> {
+    let n = sys.n_dof();
+    if f.len() != n {
+        return Err(FeError::DimensionMismatch { what: "harmonic_response: f", expected: n, got: f.len() });
+    }
+    if !w.is_finite() || f.iter().any(|v| !(v.re.is_finite() && v.im.is_finite())) {
+        return Err(FeError::invalid("harmonic_response: w or f", w, "must be finite"));
+    }
+    let nb = frf_basis_size(sys, &[w.abs() / (2.0 * std::f64::consts::PI)])?;
+    let modes = natural_modes(&sys.m, &sys.k, nb)?;
+    let Phi = &modes.shapes;
+    let nb = Phi.ncols();
+    let (Kr, Cr) = project(sys, Extra::Model(damping), &modes)?;
+    let Z = Mat::<c64>::from_fn(nb, nb, |i, j| {
+        let m = if i == j { 1.0 } else { 0.0 };
+        c64::new(Kr[(i, j)] - w * w * m, w * Cr[(i, j)])
+    });
+    let mut q = Mat::<c64>::from_fn(nb, 1, |r, _| (0..n).map(|i| f[i] * Phi[(i, r)]).sum());
+    Z.partial_piv_lu().solve_in_place(q.as_mut());
+    let mut x: Vec<c64> = (0..n).map(|i| (0..nb).map(|r| q[(r, 0)] * Phi[(i, r)]).sum()).collect();
+    // static residual of the truncated modes, if K is regular (no rigid-body mode)
+    if nb < n && modes.eigenvalues.iter().all(|&l| l > 0.0) {
+        let re: Vec<f64> = f.iter().map(|v| v.re).collect();
+        let im: Vec<f64> = f.iter().map(|v| v.im).collect();
+        if let (Ok(xr), Ok(xi)) = (static_solve(&sys.k, &re), static_solve(&sys.k, &im)) {
+            let modal: Vec<c64> = (0..nb)
+                .map(|r| (0..n).map(|i| f[i] * Phi[(i, r)]).sum::<c64>() / modes.eigenvalues[r])
+                .collect();
+            for i in 0..n {
+                let m: c64 = (0..nb).map(|r| modal[r] * Phi[(i, r)]).sum();
+                x[i] += c64::new(xr[i], xi[i]) - m;
+            }
+        }
+    }
+    if let Some(i) = x.iter().position(|v| !(v.re.is_finite() && v.im.is_finite())) {
+        return Err(FeError::Singular {
+            what: "dynamic stiffness",
+            index: i,
+            hint: "the modal dynamic stiffness is singular at this frequency (undamped resonance)",
+        });
     }
     Ok(x)
 }

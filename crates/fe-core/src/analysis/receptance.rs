@@ -53,7 +53,7 @@ pub fn receptance(
 
 /// Modal basis of the FRF with structural damping: 20 undamped modes doubled until the
 /// highest reaches 5 times the highest requested frequency.
-fn frf_basis_size(sys: &LinearSystem, freqs_hz: &[f64]) -> Result<usize, FeError> {
+pub(super) fn frf_basis_size(sys: &LinearSystem, freqs_hz: &[f64]) -> Result<usize, FeError> {
     let fmax = freqs_hz.iter().copied().filter(|f| f.is_finite()).fold(0.0, f64::max);
     // grow the basis until it reaches 5 f_max (the subspace solver is cheap for few modes)
     let n = sys.n_dof();
