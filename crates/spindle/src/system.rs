@@ -694,7 +694,8 @@ impl SpindleSystem {
     pub fn complex_modes(&mut self, omega: f64, n_modes: usize) -> Result<ComplexModes> {
         let sys = self.linear_system_sparse(omega)?;
         let pairs = self.whirl_pairs();
-        Ok(crate::analysis::converged_complex_modes(&sys, &self.damping_model(), n_modes, &pairs)?.0)
+        let tol = crate::analysis::MODAL_TOLERANCE;
+        Ok(crate::analysis::converged_complex_modes(&sys, &self.damping_model(), n_modes, &pairs, tol)?.0)
     }
 
     /// Receptance `out / in` (m/N or rad/(N m) ...) at frequencies `freqs_hz`, speed

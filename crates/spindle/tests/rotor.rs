@@ -187,7 +187,11 @@ fn jeffcott_unbalance_response_matches_the_closed_form() {
 fn default_complex_modes_match_the_full_eigenproblem() {
     let mut sys = system(&data("reference.toml"));
     let omega = sys.omega_from_rpm(10_000.0);
+    let t0 = std::time::Instant::now();
     let got = sys.complex_modes(omega, 10).unwrap();
+    let lin = sys.fe.assemble().unwrap().at_speed(omega, false);
+    let (_, nb) = analysis::converged_complex_modes(&lin, &sys.damping_model(), 10, &sys.whirl_pairs(), analysis::MODAL_TOLERANCE).unwrap();
+    eprintln!("converged basis {nb} of {} DOFs, {:.2} s for both", sys.n_dof(), t0.elapsed().as_secs_f64());
     // the full state-space eigenproblem of the same linearised system, with the dense
     // structural damping matrix
     let (lin, cs) = sys.linear_system(omega).unwrap();
@@ -237,8 +241,10 @@ fn frf_without_damping_is_the_exact_direct_solve() {
                 // two exact solves of the same system: round-off apart (the dynamic
                 // stiffness's condition number near 1.4 kHz is ~1e6, eps cond ~ 1e-10)
                 assert!((ha - hd).norm() <= 1e-9 * scale, "{f} Hz {ii}->{oi}: {ha} vs {hd}");
-                // independent of the frequency range asked for (no modal truncation)
-                assert!((ha - hb).norm() <= 1e-13 * scale, "{f} Hz {ii}->{oi}: {ha} vs {hb}");
+                // independent of the frequency range asked for (no modal truncation, which
+                // made 3.7e-4 of difference here): the two calls solve the static state
+                // twice, from different Jones warm starts, to ~1e-12 apart
+                assert!((ha - hb).norm() <= 1e-10 * scale, "{f} Hz {ii}->{oi}: {ha} vs {hb}");
             }
         }
     }
@@ -248,17 +254,19 @@ fn frf_without_damping_is_the_exact_direct_solve() {
 #[test]
 fn jones_spindle_critical_speeds_refine_the_table_interpolation() {
     let mut sys = system(&data("reference.toml"));
-    let grid: Vec<f64> = (0..=30).map(|k| 1000.0 * k as f64).collect();
-    let camp = analysis::campbell_tracked(&mut sys, &grid, 8, false).unwrap();
-    let crit = analysis::crossings(&mut sys, &camp, &[1.0]).unwrap();
-    assert!(!crit.is_empty(), "no 1x crossing below 30 000 rpm");
+    let grid: Vec<f64> = (0..=15).map(|k| 2000.0 * k as f64).collect();
+    let camp = analysis::campbell_tracked(&mut sys, &grid, 6, false).unwrap();
+    // below 30 000 rpm the axial mode (422 Hz) crosses 1x, the lateral pairs (670 Hz) 2x
+    let crit = analysis::crossings(&mut sys, &camp, &[1.0, 2.0]).unwrap();
+    assert!(crit.iter().any(|c| c.order == 1.0), "no 1x crossing below 30 000 rpm");
+    assert!(crit.iter().any(|c| c.order == 2.0 && c.whirl == "forward"), "no 2x forward crossing");
     for c in &crit {
         // linear interpolation of g = f - n/60 between grid speeds errs by at most
         // h^2/8 max|g''| / |g'|; g'' from the table's second differences (3x margin for
         // their own error), g' from the bracket
         let tr = &camp.tracks[c.track];
         let s = grid.iter().position(|&n| n == c.bracket_rpm[1]).unwrap();
-        let g = |k: usize| tr.frequencies_hz[k] - grid[k] / 60.0;
+        let g = |k: usize| tr.frequencies_hz[k] - c.order * grid[k] / 60.0;
         let h = grid[1] - grid[0];
         let d2 = (s.max(2) - 1..=(s + 1).min(grid.len() - 2))
             .map(|k| (g(k + 1) - 2.0 * g(k) + g(k - 1)).abs() / (h * h))
@@ -266,16 +274,17 @@ fn jones_spindle_critical_speeds_refine_the_table_interpolation() {
         let slope = ((g(s) - g(s - 1)) / h).abs();
         let bound = 3.0 * h * h / 8.0 * d2 / slope + 1e-6 * c.rpm;
         eprintln!(
-            "{} {:?}: {:.4} rpm, interpolated {:.4}, bound {bound:.3e}, {} evaluations",
-            c.whirl, c.kind, c.rpm, c.interpolated_rpm, c.evaluations
+            "{}x {} {:?}: {:.4} rpm, interpolated {:.4}, bound {bound:.3e}, {} evaluations",
+            c.order, c.whirl, c.kind, c.rpm, c.interpolated_rpm, c.evaluations
         );
         assert!((c.rpm - c.interpolated_rpm).abs() <= bound, "{c:?}");
         assert!(c.rpm > c.bracket_rpm[0] && c.rpm < c.bracket_rpm[1]);
         // an independent evaluation at the root: an undamped mode at 1x there
         let omega = sys.omega_from_rpm(c.rpm);
-        let cm = analysis::modes_at(&mut sys, omega, 12, false).unwrap();
-        let best = cm.frequencies_hz.iter().map(|f| (f - c.rpm / 60.0).abs()).fold(f64::INFINITY, f64::min);
-        assert!(best <= 1e-8 * c.frequency_hz, "{c:?}: nearest mode {best} Hz off");
+        let cm = analysis::modes_at(&mut sys, omega, 12, false, analysis::MODAL_TOLERANCE).unwrap();
+        let best = cm.frequencies_hz.iter().map(|f| (f - c.order * c.rpm / 60.0).abs()).fold(f64::INFINITY, f64::min);
+        // both converged to ~1e-6 (the diagram's tolerance) or better
+        assert!(best <= 2e-6 * c.frequency_hz, "{c:?}: nearest mode {best} Hz off");
     }
 }
 
@@ -311,10 +320,10 @@ fn jones_spindle_unbalance_response_matches_the_dense_direct_solve() {
             let got = c64::new(r.probes[p].re[k], r.probes[p].im[k]);
             let rel = (got - xd).norm() / xd.norm();
             eprintln!("{n} rpm probe {p}: {:.6e} vs dense {:.6e} ({rel:.1e})", got.norm(), xd.norm());
-            // modal superposition on the modes to 5x the spin frequency plus the static
-            // residual: the truncated modes' dynamic part is ~ (f / 5 f)^2 = 4 % of their
-            // static share, itself a few percent of the response here
-            assert!(rel < 1e-3, "{n} rpm probe {p}: {got} vs {xd}");
+            // modal superposition on the full modal basis (540 DOFs) against the dense
+            // direct solve: two exact methods, round-off apart (eps times the dynamic
+            // stiffness's condition number, ~1e6 here, and the eigen-solver's 1e-12)
+            assert!(rel < 1e-8, "{n} rpm probe {p}: {got} vs {xd}");
         }
     }
 }

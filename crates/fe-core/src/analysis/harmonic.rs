@@ -163,10 +163,10 @@ pub fn harmonic_response(m: &Sp, c: &Sp, k: &Sp, w: f64, f: &[c64]) -> Result<Ve
 /// `M q'' + (C + C_s) q' + K q = Re(f e^{i w t})`, with the structural damping `C_s`
 /// given as a [`Damping`] model: [`Damping::None`] and [`Damping::Rayleigh`] are the
 /// exact sparse solve (`C_s = alpha M + beta K` is sparse); modal damping, which has no
-/// sparse matrix, is modal superposition on the undamped modes up to 5 times `w` (the
-/// basis of [`receptance_damped`](super::receptance_damped)) with the damping projected
-/// exactly on them, plus the static residual `K^{-1} f - Phi Lambda^{-1} Phi^T f` of
-/// the truncated modes.
+/// sparse matrix, is modal superposition with the damping projected exactly on the
+/// modes: on every undamped mode (exact) up to [`FULL_MODAL_BASIS_MAX`] DOFs, beyond on
+/// those up to 5 times `w` (the basis of [`receptance_damped`](super::receptance_damped))
+/// plus the static residual `K^{-1} f - Phi Lambda^{-1} Phi^T f` of the truncated modes.
 pub fn harmonic_response_damped(sys: &LinearSystem, damping: &Damping, w: f64, f: &[c64]) -> Result<Vec<c64>, FeError> {
     match damping {
         Damping::None => harmonic_response(&sys.m, &sys.c, &sys.k, w, f),
@@ -183,6 +183,13 @@ pub fn harmonic_response_damped(sys: &LinearSystem, damping: &Damping, w: f64, f
     }
 }
 
+/// Largest model (DOFs) whose modally damped harmonic response is solved on the full
+/// modal basis: one dense eigen-solution and one dense complex LU per call, about 0.3 s
+/// at 540 DOFs; beyond, the truncated basis with the static residual (which errs by
+/// ~1e-3 on the reference spindle at 400 Hz and 24 000 rpm, mostly the gyroscopic
+/// coupling to the truncated modes).
+pub const FULL_MODAL_BASIS_MAX: usize = 1500;
+
 /// The modal-superposition path of [`harmonic_response_damped`].
 fn harmonic_modal(sys: &LinearSystem, damping: &Damping, w: f64, f: &[c64]) -> Result<Vec<c64>, FeError> {
     let n = sys.n_dof();
@@ -192,7 +199,11 @@ fn harmonic_modal(sys: &LinearSystem, damping: &Damping, w: f64, f: &[c64]) -> R
     if !w.is_finite() || f.iter().any(|v| !(v.re.is_finite() && v.im.is_finite())) {
         return Err(FeError::invalid("harmonic_response: w or f", w, "must be finite"));
     }
-    let nb = frf_basis_size(sys, &[w.abs() / (2.0 * std::f64::consts::PI)])?;
+    let nb = if n <= FULL_MODAL_BASIS_MAX {
+        n
+    } else {
+        frf_basis_size(sys, &[w.abs() / (2.0 * std::f64::consts::PI)])?
+    };
     let modes = natural_modes(&sys.m, &sys.k, nb)?;
     let Phi = &modes.shapes;
     let nb = Phi.ncols();

@@ -23,7 +23,7 @@ pub use complex_modes::{
     ComplexModes, ModalBasis, WHIRL_THRESHOLD, Whirl, complex_modes, complex_modes_damped, forward_fraction,
 };
 pub use damping::{Damping, structural_damping};
-pub use harmonic::{harmonic_response, harmonic_response_damped};
+pub use harmonic::{FULL_MODAL_BASIS_MAX, harmonic_response, harmonic_response_damped};
 pub use real_modes::{RealModes, natural_modes, symmetric_eigen};
 pub use receptance::{FrfMethod, receptance, receptance_damped, receptance_with};
 pub use statics::static_solve;

@@ -6,7 +6,7 @@ use faer::c64;
 use fe_core::analysis::{ComplexModes, Whirl};
 use serde::Serialize;
 
-use super::modes::{modes_at, whirl_relative};
+use super::modes::{CAMPBELL_TOLERANCE, modes_at, whirl_relative};
 use crate::error::{Result, solve};
 use crate::system::{ModeKind, SpindleSystem};
 
@@ -97,7 +97,7 @@ pub fn campbell_tracked(sys: &mut SpindleSystem, speeds_rpm: &[f64], n_modes: us
     let spin = sys.model.spec.spin_direction.sign();
     let mut tracks: Vec<Track> = Vec::new();
     for (s, &rpm) in speeds_rpm.iter().enumerate() {
-        let cm = modes_at(sys, sys.omega_from_rpm(rpm), n_cand, damped)?;
+        let cm = modes_at(sys, sys.omega_from_rpm(rpm), n_cand, damped, CAMPBELL_TOLERANCE)?;
         let cand = columns(&cm);
         let picks: Vec<(usize, f64)> = if s == 0 {
             (0..n_modes.min(cand.len())).map(|j| (j, 1.0)).collect()
@@ -197,7 +197,7 @@ pub fn crossings(sys: &mut SpindleSystem, camp: &Campbell, orders: &[f64]) -> Re
                 let reference = &tr.shapes[s - 1];
                 let last = std::cell::RefCell::new((f64::NAN, 0.0, Whirl::Mixed, Vec::new()));
                 let mut eval = |rpm: f64| -> Result<f64> {
-                    let cm = modes_at(sys, sys.omega_from_rpm(rpm), camp.n_candidates, camp.damped)?;
+                    let cm = modes_at(sys, sys.omega_from_rpm(rpm), camp.n_candidates, camp.damped, CAMPBELL_TOLERANCE)?;
                     let cand = columns(&cm);
                     let j = (0..cand.len())
                         .max_by(|&a, &b| mac(reference, &cand[a]).total_cmp(&mac(reference, &cand[b])))
@@ -230,8 +230,8 @@ pub fn crossings(sys: &mut SpindleSystem, camp: &Campbell, orders: &[f64]) -> Re
 }
 
 /// Root of `f` in `[a, b]` with `f(a) = fa`, `f(b) = fb` of opposite signs, by Brent's
-/// method (inverse quadratic interpolation, secant, bisection), to `1e-10` of the
-/// bracket's speed scale or an exactly zero value. Returns the root and the number of
+/// method (inverse quadratic interpolation, secant, bisection), to `1e-7` of the
+/// bracket's speed scale (the modes are converged to 1e-6, [`CAMPBELL_TOLERANCE`]) or an exactly zero value. Returns the root and the number of
 /// evaluations.
 fn brent(f: &mut impl FnMut(f64) -> Result<f64>, a: f64, b: f64, fa: f64, fb: f64) -> Result<(f64, usize)> {
     let (mut a, mut b, mut fa, mut fb) = (a, b, fa, fb);
@@ -241,7 +241,7 @@ fn brent(f: &mut impl FnMut(f64) -> Result<f64>, a: f64, b: f64, fa: f64, fb: f6
     }
     let (mut c, mut fc, mut d) = (a, fa, a);
     let mut bisected = true;
-    let tol = 1e-10 * a.abs().max(b.abs()).max(1.0);
+    let tol = 1e-7 * a.abs().max(b.abs()).max(1.0);
     for k in 0..100 {
         if fb == 0.0 || (b - a).abs() <= tol {
             return Ok((b, k));
@@ -296,8 +296,8 @@ mod tests {
         ] {
             let mut f = |x: f64| Ok(g(x));
             let (r, k) = brent(&mut f, 0.0, 10.0, g(0.0), g(10.0)).unwrap();
-            // stops within the 1e-10 x 10 bracket tolerance
-            assert!((r - root).abs() <= 2e-9, "{r} vs {root}");
+            // stops within the 1e-7 x 10 bracket tolerance
+            assert!((r - root).abs() <= 1e-6, "{r} vs {root}");
             assert!(k < 100);
         }
     }

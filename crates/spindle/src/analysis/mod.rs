@@ -3,7 +3,7 @@
 //! line, a report or a binding to render:
 //!
 //! - [`modes`]: damped or undamped complex modes at a speed on a modal basis grown
-//!   until the eigenvalues are converged (1e-10 relative change), with the Jones
+//!   until the eigenvalues are converged, with the Jones
 //!   bearings at their tangent at that speed;
 //! - [`campbell`]: modes over a speed grid tracked by shape (MAC), their crossings with
 //!   excitation orders refined by Brent's method (critical speeds);
@@ -17,6 +17,6 @@ pub mod response;
 pub mod statics;
 
 pub use campbell::{Campbell, CriticalSpeed, Track, campbell_tracked, crossings, mac};
-pub use modes::{MODAL_TOLERANCE, converged_complex_modes, modes_at, whirl_relative};
+pub use modes::{CAMPBELL_TOLERANCE, MODAL_TOLERANCE, converged_complex_modes, modes_at, whirl_relative};
 pub use response::{ProbeResponse, Unbalance, UnbalanceResponse, receptances, unbalance_response};
 pub use statics::{BearingReaction, StaticDeflection, static_deflection};

@@ -7,24 +7,32 @@ use fe_core::analysis::{ComplexModes, Damping, WHIRL_THRESHOLD, Whirl, complex_m
 use crate::error::Result;
 use crate::system::{SpindleSystem, reduced_basis_size};
 
-/// Convergence criterion of [`converged_complex_modes`]: the largest relative change
-/// of the wanted eigenvalues when the modal basis is doubled. The reduced-basis error
-/// falls by orders of magnitude with each doubling (Ritz projection: the eigenvalue
-/// error is quadratic in the basis' approximation error of the mode), so the
-/// eigenvalues returned, those of the larger basis, are well within this of the full
-/// eigenproblem's.
-pub const MODAL_TOLERANCE: f64 = 1e-10;
+/// Convergence criterion of the `modal` analysis ([`converged_complex_modes`]): the
+/// largest relative change of the wanted eigenvalues when the modal basis is doubled.
+/// The reduced-basis error falls with each doubling; measured on the reference spindle
+/// at 10 000 rpm (10 modes, 540 DOFs) the changes are 1.2e-6, 8.5e-7, 3.5e-8 from 40 to
+/// 80, 160 and 320 modes and the error of the 320-mode basis against the full
+/// eigenproblem is 5e-9: the larger basis' eigenvalues are returned once the change is
+/// below this, within 1e-8 of the full problem's.
+pub const MODAL_TOLERANCE: f64 = 5e-8;
+
+/// Convergence criterion of the Campbell diagrams and critical speeds: 1e-6 relative
+/// (0.01 rpm at 10 000 rpm) at a fraction of the cost (a basis of 80 to 160 modes on
+/// the reference spindle).
+pub const CAMPBELL_TOLERANCE: f64 = 1e-6;
 
 /// The lowest `n_modes` complex modes of `M x'' + (C + C_s) x' + K x = 0` (`C_s` the
 /// structural `damping`), on a basis of undamped modes of [`reduced_basis_size`] that
-/// is doubled until the eigenvalues change by less than [`MODAL_TOLERANCE`] (relative)
-/// or the basis holds every mode (then the solution is the full eigenproblem's).
+/// is doubled until the eigenvalues change by less than `tolerance` (relative; see
+/// [`MODAL_TOLERANCE`]) or the basis holds every mode (then the solution is the full
+/// eigenproblem's).
 /// Returns the modes and the basis size used.
 pub fn converged_complex_modes(
     lin: &LinearSystem,
     damping: &Damping,
     n_modes: usize,
     whirl_pairs: &[(usize, usize)],
+    tolerance: f64,
 ) -> Result<(ComplexModes, usize)> {
     let n = lin.n_dof();
     let mut nb = reduced_basis_size(n_modes, n);
@@ -42,7 +50,7 @@ pub fn converged_complex_modes(
         };
         cm = cm2;
         nb = nb2;
-        if change <= MODAL_TOLERANCE {
+        if change <= tolerance {
             break;
         }
     }
@@ -53,8 +61,16 @@ pub fn converged_complex_modes(
 /// Jones bearings at their tangent at that speed (static preloaded state solved first).
 /// `damped`: with the model's structural damping and the couplings' viscous damping;
 /// otherwise undamped, only the gyroscopic `omega G` in the velocity matrix (the modes
-/// of critical-speed analysis).
-pub fn modes_at(sys: &mut SpindleSystem, omega: f64, n_modes: usize, damped: bool) -> Result<ComplexModes> {
+/// of critical-speed analysis). The basis is converged to `tolerance`
+/// ([`converged_complex_modes`]); degenerate pairs are split into their forward and
+/// backward circular combinations.
+pub fn modes_at(
+    sys: &mut SpindleSystem,
+    omega: f64,
+    n_modes: usize,
+    damped: bool,
+    tolerance: f64,
+) -> Result<ComplexModes> {
     sys.linearise(omega)?;
     let mats = sys.fe.assemble()?;
     let mut lin = mats.at_speed(omega, sys.model.spec.centrifugal_softening);
@@ -65,7 +81,7 @@ pub fn modes_at(sys: &mut SpindleSystem, omega: f64, n_modes: usize, damped: boo
         Damping::None
     };
     let pairs = sys.whirl_pairs();
-    let mut cm = converged_complex_modes(&lin, &damping, n_modes, &pairs)?.0;
+    let mut cm = converged_complex_modes(&lin, &damping, n_modes, &pairs, tolerance)?.0;
     circular_pairs(&mut cm, &pairs);
     Ok(cm)
 }
