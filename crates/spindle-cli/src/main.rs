@@ -28,8 +28,14 @@ enum Command {
     Modal(cli::modal::Args),
     /// Campbell diagram: complex modes over a speed range.
     Campbell(cli::campbell::Args),
-    /// Receptance frequency response between two points.
+    /// Undamped critical speeds (1x and other orders, forward and backward).
+    Critical(cli::critical::Args),
+    /// Receptance frequency responses between points.
     Frf(cli::frf::Args),
+    /// Steady-state unbalance response against speed (amplitude and phase).
+    Unbalance(cli::unbalance::Args),
+    /// Static preloaded state: deflection along the beams and bearing reactions.
+    Static(cli::statics::Args),
     /// Jones bearing state: ring forces, 5x5 stiffness, ball loads, frequencies.
     Bearing(cli::bearing::Args),
     /// Nonlinear time response of a case (unbalance, raceway defects).
@@ -106,7 +112,10 @@ fn main() {
     let result = match cli.command {
         Command::Modal(a) => cli::modal::run(a),
         Command::Campbell(a) => cli::campbell::run(a),
+        Command::Critical(a) => cli::critical::run(a),
         Command::Frf(a) => cli::frf::run(a),
+        Command::Unbalance(a) => cli::unbalance::run(a),
+        Command::Static(a) => cli::statics::run(a),
         Command::Bearing(a) => cli::bearing::run(a),
         Command::Simulate(a) => cli::simulate::run(a),
         Command::Envelope(a) => cli::envelope::run(a),

@@ -14,8 +14,8 @@ use spindle_plot::{Figure, Series, line_plot};
 fn frf_args(ctx: &Ctx, model: &str) -> cli::frf::Args {
     cli::frf::Args {
         model: cli::common::ModelArgs::new(ctx.data(model)),
-        input: "shaft@0:y".into(),
-        output: "shaft@0:y".into(),
+        input: vec!["shaft@0:y".into()],
+        output: vec!["shaft@0:y".into()],
         // the independent computation's grid: 1..3000 Hz by 0.5 Hz
         fmax: 3000.0,
         fmin: 1.0,
@@ -255,6 +255,7 @@ fn jones_figures(ctx: &Ctx) -> Result<()> {
         model: cli::common::ModelArgs::new(ctx.data("spindles/reference.toml")),
         speeds: "0:20000:21".into(),
         modes: 8,
+        orders: "1".into(),
         json: true,
         plot: None,
     })?;

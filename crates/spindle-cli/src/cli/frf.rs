@@ -1,4 +1,4 @@
-//! `spindle frf MODEL --in BEAM@X:DIR --out BEAM@X:DIR [--fmax HZ] [--points N] [--json|--csv]`.
+//! `spindle frf MODEL --in BEAM@X:DIR [--in ...] --out BEAM@X:DIR [--out ...] [--fmax HZ] [--points N] [--json|--csv]`.
 
 use std::io::Write;
 
@@ -14,12 +14,14 @@ pub struct Args {
     /// Model file and catalogue.
     #[command(flatten)]
     pub model: super::common::ModelArgs,
-    /// Excitation point and direction, BEAM@X:DIR (X in m; DIR x, y, z, ry, rz).
-    #[arg(long = "in")]
-    pub input: String,
-    /// Response point and direction, BEAM@X:DIR.
-    #[arg(long = "out")]
-    pub output: String,
+    /// Excitation point and direction, BEAM@X:DIR (X in m; DIR x, y, z, ry, rz);
+    /// repeat for several inputs.
+    #[arg(long = "in", required = true)]
+    pub input: Vec<String>,
+    /// Response point and direction, BEAM@X:DIR; repeat for several outputs (every
+    /// output is computed for every input).
+    #[arg(long = "out", required = true)]
+    pub output: Vec<String>,
     /// Highest frequency (Hz).
     #[arg(long, default_value_t = 3000.0)]
     pub fmax: f64,
@@ -35,7 +37,8 @@ pub struct Args {
     /// JSON output.
     #[arg(long, conflicts_with = "csv")]
     pub json: bool,
-    /// CSV output (frequency_hz, magnitude, phase_rad, real, imag).
+    /// CSV output: frequency_hz, magnitude, phase_rad, real, imag (one pair); with
+    /// several pairs those four columns per pair, named `OUT/IN magnitude` etc.
     #[arg(long)]
     pub csv: bool,
     /// Draw magnitude (log) over phase into this PNG file.
@@ -43,14 +46,16 @@ pub struct Args {
     pub plot: Option<std::path::PathBuf>,
 }
 
-/// The FRF document.
+/// The FRF document. The top-level `input`, `output`, `magnitude`, `phase_rad`, `real`,
+/// `imag` and `peaks` are those of the first pair (first input, first output); `pairs`
+/// holds every pair.
 #[derive(Serialize)]
 pub struct FrfReport {
     /// Model file.
     pub model: String,
-    /// Input point and direction.
+    /// Input point and direction (of the first pair).
     pub input: String,
-    /// Output point and direction.
+    /// Output point and direction (of the first pair).
     pub output: String,
     /// Speed (rpm).
     pub speed_rpm: f64,
@@ -60,7 +65,32 @@ pub struct FrfReport {
     pub magnitude: Vec<f64>,
     /// Phase of H (rad).
     pub phase_rad: Vec<f64>,
+    /// Real part of H.
+    pub real: Vec<f64>,
+    /// Imaginary part of H.
+    pub imag: Vec<f64>,
     /// The largest magnitude peaks (local maxima), in decreasing magnitude: (Hz, |H|).
+    pub peaks: Vec<(f64, f64)>,
+    /// Every (input, output) pair, outputs varying fastest.
+    pub pairs: Vec<FrfPair>,
+}
+
+/// The receptance of one output to one input.
+#[derive(Serialize, Clone)]
+pub struct FrfPair {
+    /// Input point and direction.
+    pub input: String,
+    /// Output point and direction.
+    pub output: String,
+    /// |H|.
+    pub magnitude: Vec<f64>,
+    /// Phase of H (rad).
+    pub phase_rad: Vec<f64>,
+    /// Real part of H.
+    pub real: Vec<f64>,
+    /// Imaginary part of H.
+    pub imag: Vec<f64>,
+    /// The largest peaks: (Hz, |H|).
     pub peaks: Vec<(f64, f64)>,
 }
 
@@ -88,39 +118,65 @@ pub fn report(args: &Args) -> Result<FrfReport> {
     if args.points > MAX_FRF_POINTS {
         bail!("--points {}: at most {MAX_FRF_POINTS} frequency points", args.points);
     }
-    let (pi, di) = parse_probe(&spec, &args.input, "--in")?;
-    let (po, do_) = parse_probe(&spec, &args.output, "--out")?;
-    let mut sys = SpindleSystem::build(&spec, &cat, &[pi, po])?;
+    let ins = args.input.iter().map(|p| parse_probe(&spec, p, "--in")).collect::<Result<Vec<_>>>()?;
+    let outs = args.output.iter().map(|p| parse_probe(&spec, p, "--out")).collect::<Result<Vec<_>>>()?;
+    let extra: Vec<_> = ins.iter().chain(&outs).map(|p| p.0).collect();
+    let mut sys = SpindleSystem::build(&spec, &cat, &extra)?;
     sys.check_speed(rpm, field)?;
-    let (i, o) = (sys.dof(&pi, di)?, sys.dof(&po, do_)?);
+    let dofs = |v: &[(spindle_dynamics::model::Point, fe_core::Dof)]| -> Result<Vec<usize>> {
+        v.iter().map(|(p, d)| Ok(sys.dof(p, *d)?)).collect()
+    };
+    let (i, o) = (dofs(&ins)?, dofs(&outs)?);
     let omega = sys.omega_from_rpm(rpm);
     let f: Vec<f64> =
         (0..args.points).map(|k| args.fmin + (args.fmax - args.fmin) * k as f64 / (args.points - 1) as f64).collect();
-    let h = sys.receptance(omega, i, o, &f)?;
-    let magnitude: Vec<f64> = h.iter().map(|z| z.norm()).collect();
-    let phase_rad: Vec<f64> = h.iter().map(|z| z.im.atan2(z.re)).collect();
-    if magnitude.iter().any(|v| !v.is_finite()) {
-        bail!("the FRF is not finite (a resonance exactly on an undamped mode?)");
+    let h = spindle_dynamics::analysis::receptances(&mut sys, omega, &i, &o, &f)?;
+    let mut pairs = Vec::new();
+    for (ii, input) in args.input.iter().enumerate() {
+        for (oi, output) in args.output.iter().enumerate() {
+            let h = &h[oi][ii];
+            let magnitude: Vec<f64> = h.iter().map(|z| z.norm()).collect();
+            if magnitude.iter().any(|v| !v.is_finite()) {
+                bail!("the FRF {input} -> {output} is not finite (a resonance exactly on an undamped mode?)");
+            }
+            pairs.push(FrfPair {
+                input: input.clone(),
+                output: output.clone(),
+                peaks: peaks(&f, &magnitude, 5),
+                magnitude,
+                phase_rad: h.iter().map(|z| z.im.atan2(z.re)).collect(),
+                real: h.iter().map(|z| z.re).collect(),
+                imag: h.iter().map(|z| z.im).collect(),
+            });
+        }
     }
+    let first = pairs[0].clone();
     Ok(FrfReport {
         model: args.model.model.display().to_string(),
-        input: args.input.clone(),
-        output: args.output.clone(),
+        input: first.input,
+        output: first.output,
         speed_rpm: rpm,
-        peaks: peaks(&f, &magnitude, 5),
         frequency_hz: f,
-        magnitude,
-        phase_rad,
+        magnitude: first.magnitude,
+        phase_rad: first.phase_rad,
+        real: first.real,
+        imag: first.imag,
+        peaks: first.peaks,
+        pairs,
     })
 }
 
-/// Draws the FRF: magnitude (log) over phase (degrees), the largest peaks marked.
+/// Draws the FRFs: magnitude (log) over phase (degrees), one curve per pair, the
+/// largest peaks of the first pair marked.
 pub fn plot(r: &FrfReport, path: &std::path::Path) -> Result<()> {
     use spindle_plot::{Figure, Series};
-    let title = format!("Receptance {} -> {} at {} rpm: magnitude", r.input, r.output, r.speed_rpm);
-    let title_p = format!("Receptance {} -> {} at {} rpm: phase", r.input, r.output, r.speed_rpm);
-    let phase: Vec<f64> = r.phase_rad.iter().map(|p| p.to_degrees()).collect();
-    let unit = if r.input.ends_with(":ry") || r.input.ends_with(":rz") { "|H| (SI)" } else { "|H| (m/N)" };
+    let what = if r.pairs.len() == 1 { format!("{} -> {}", r.input, r.output) } else { format!("{} pairs", r.pairs.len()) };
+    let title = format!("Receptance {what} at {} rpm: magnitude", r.speed_rpm);
+    let title_p = format!("Receptance {what} at {} rpm: phase", r.speed_rpm);
+    let phases: Vec<Vec<f64>> = r.pairs.iter().map(|p| p.phase_rad.iter().map(|v| v.to_degrees()).collect()).collect();
+    let labels: Vec<String> = r.pairs.iter().map(|p| format!("{} / {}", p.output, p.input)).collect();
+    let rot = |s: &str| s.ends_with(":ry") || s.ends_with(":rz");
+    let unit = if r.pairs.iter().any(|p| rot(&p.input) || rot(&p.output)) { "|H| (m/N, rad/N, m/(N m))" } else { "|H| (m/N)" };
     spindle_plot::stacked_plot(
         path,
         &[
@@ -128,7 +184,7 @@ pub fn plot(r: &FrfReport, path: &std::path::Path) -> Result<()> {
                 title: &title,
                 x_label: "frequency (Hz)",
                 y_label: unit,
-                series: vec![Series { label: "|H|", x: &r.frequency_hz, y: &r.magnitude }],
+                series: r.pairs.iter().zip(&labels).map(|(p, l)| Series { label: l, x: &r.frequency_hz, y: &p.magnitude }).collect(),
                 markers: r.peaks.iter().take(4).map(|p| (p.0, format!("{:.0} Hz", p.0))).collect(),
                 log_y: true,
                 x_range: None,
@@ -137,7 +193,7 @@ pub fn plot(r: &FrfReport, path: &std::path::Path) -> Result<()> {
                 title: &title_p,
                 x_label: "frequency (Hz)",
                 y_label: "phase of H (degrees)",
-                series: vec![Series { label: "phase", x: &r.frequency_hz, y: &phase }],
+                series: phases.iter().zip(&labels).map(|(p, l)| Series { label: l, x: &r.frequency_hz, y: p }).collect(),
                 markers: Vec::new(),
                 log_y: false,
                 x_range: None,
@@ -145,6 +201,27 @@ pub fn plot(r: &FrfReport, path: &std::path::Path) -> Result<()> {
         ],
     )?;
     Ok(())
+}
+
+/// The CSV table: one pair as `frequency_hz,magnitude,phase_rad,real,imag`; several
+/// with those four columns per pair, named `OUT/IN magnitude` and so on.
+pub fn csv(r: &FrfReport) -> String {
+    let mut s = String::from("frequency_hz");
+    for p in &r.pairs {
+        let pre = if r.pairs.len() == 1 { String::new() } else { format!("{}/{} ", p.output, p.input) };
+        for c in ["magnitude", "phase_rad", "real", "imag"] {
+            s.push_str(&format!(",{pre}{c}"));
+        }
+    }
+    s.push('\n');
+    for k in 0..r.frequency_hz.len() {
+        s.push_str(&format!("{}", r.frequency_hz[k]));
+        for p in &r.pairs {
+            s.push_str(&format!(",{:e},{},{:e},{:e}", p.magnitude[k], p.phase_rad[k], p.real[k], p.imag[k]));
+        }
+        s.push('\n');
+    }
+    s
 }
 
 /// Runs `spindle frf`.
@@ -157,17 +234,14 @@ pub fn run(args: Args) -> Result<()> {
     if args.json {
         writeln!(o, "{}", serde_json::to_string_pretty(&r)?)?;
     } else if args.csv {
-        let mut s = String::from("frequency_hz,magnitude,phase_rad,real,imag\n");
-        for k in 0..r.frequency_hz.len() {
-            let (re, im) = (r.magnitude[k] * r.phase_rad[k].cos(), r.magnitude[k] * r.phase_rad[k].sin());
-            s.push_str(&format!("{},{:e},{},{re:e},{im:e}\n", r.frequency_hz[k], r.magnitude[k], r.phase_rad[k]));
-        }
-        write!(o, "{s}")?;
+        write!(o, "{}", csv(&r))?;
     } else {
-        writeln!(o, "receptance {} -> {} at {} rpm, {} points", r.input, r.output, r.speed_rpm, r.frequency_hz.len())?;
-        writeln!(o, "largest peaks:")?;
-        for (f, m) in &r.peaks {
-            writeln!(o, "  {f:9.1} Hz  {m:.4e}")?;
+        writeln!(o, "receptances at {} rpm, {} points ({} to {} Hz)", r.speed_rpm, r.frequency_hz.len(), args.fmin, args.fmax)?;
+        for p in &r.pairs {
+            writeln!(o, "{} -> {}: largest peaks", p.input, p.output)?;
+            for (f, m) in &p.peaks {
+                writeln!(o, "  {f:9.1} Hz  {m:.4e}")?;
+            }
         }
     }
     o.flush()?;

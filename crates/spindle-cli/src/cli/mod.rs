@@ -2,8 +2,11 @@
 pub mod bearing;
 pub mod campbell;
 pub mod common;
+pub mod critical;
 pub mod envelope;
 pub mod frf;
 pub mod modal;
 pub mod simulate;
 pub mod spectrum;
+pub mod statics;
+pub mod unbalance;
