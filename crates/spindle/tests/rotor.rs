@@ -125,7 +125,8 @@ fn jeffcott_critical_speeds_match_the_closed_forms() {
             eprintln!("{file}: closed form conical {conical} forward {forward}: {exact:.6} rpm");
             let got = find(1.0, if forward { "forward" } else { "backward" }, exact);
             // Rayleigh's quotient is exact to ~1e-8 here (see `critical_rpm`), Brent stops
-            // at 1e-10 of the speed, the modal basis is converged to 1e-10. What limits
+            // at 1e-6 of the speed (its last secant step lands far closer on this smooth
+            // function), the modal basis is the full one (15 DOFs). What limits
             // the agreement is the conditioning: the shaft's end nodes (2.6e-5 kg) on
             // 1e9 N/m springs put the highest eigenvalue at 4e13 rad^2/s^2, 6e8 times the
             // cylindrical mode's, and a dense symmetric eigen-solver's absolute error
@@ -272,7 +273,7 @@ fn jones_spindle_critical_speeds_refine_the_table_interpolation() {
             .map(|k| (g(k + 1) - 2.0 * g(k) + g(k - 1)).abs() / (h * h))
             .fold(0.0, f64::max);
         let slope = ((g(s) - g(s - 1)) / h).abs();
-        let bound = 3.0 * h * h / 8.0 * d2 / slope + 1e-6 * c.rpm;
+        let bound = 3.0 * h * h / 8.0 * d2 / slope + 1e-5 * c.rpm;
         eprintln!(
             "{}x {} {:?}: {:.4} rpm, interpolated {:.4}, bound {bound:.3e}, {} evaluations",
             c.order, c.whirl, c.kind, c.rpm, c.interpolated_rpm, c.evaluations
@@ -283,8 +284,8 @@ fn jones_spindle_critical_speeds_refine_the_table_interpolation() {
         let omega = sys.omega_from_rpm(c.rpm);
         let cm = analysis::modes_at(&mut sys, omega, 12, false, analysis::MODAL_TOLERANCE).unwrap();
         let best = cm.frequencies_hz.iter().map(|f| (f - c.order * c.rpm / 60.0).abs()).fold(f64::INFINITY, f64::min);
-        // both converged to ~1e-6 (the diagram's tolerance) or better
-        assert!(best <= 2e-6 * c.frequency_hz, "{c:?}: nearest mode {best} Hz off");
+        // the root's modes are converged to 1e-5 (the diagram's tolerance)
+        assert!(best <= 2e-5 * c.frequency_hz, "{c:?}: nearest mode {best} Hz off");
     }
 }
 

@@ -169,8 +169,9 @@ pub const LEGEND: &str = "whirl relative to the spin: F forward (with it), B bac
 dominant sense: axial modes, straight-line orbits), N none (0 rpm); kind: lateral (bending), axial, tilt (rocking \
 with little translation)";
 
-/// Draws a diagram: one curve per tracked mode (labelled with its whirl and kind), the
-/// order lines, and a marker at every crossing (labelled order, whirl and speed).
+/// Draws a diagram: one curve per tracked mode (labelled with its whirl, kind and
+/// crossings: order, whirl letter, rpm), the order lines, and a vertical line at every
+/// crossing.
 pub fn plot_diagram(
     path: &std::path::Path,
     title: &str,
@@ -181,16 +182,25 @@ pub fn plot_diagram(
     use spindle_plot::{Figure, Series};
     let n = &camp.speeds_rpm;
     let lines: Vec<Vec<f64>> = orders.iter().map(|k| n.iter().map(|r| k * r / 60.0).collect()).collect();
-    let mut labels: Vec<String> = (camp.tracks.iter().enumerate())
-        .map(|(m, t)| format!("mode {} ({} {})", m + 1, whirl_letter(&t.whirl_summary), kind_name(t.kind)))
+    // modes far above every order line cross none and would squash the others: drawn
+    // only up to twice the highest order line (all of them without orders)
+    let top = lines.iter().flatten().fold(0.0f64, |a, v| a.max(*v));
+    let low = |t: &&analysis::Track| top == 0.0 || t.frequencies_hz.iter().fold(f64::INFINITY, |a, v| a.min(*v)) <= 2.0 * top;
+    let shown: Vec<(usize, &analysis::Track)> = camp.tracks.iter().enumerate().filter(|(_, t)| low(t)).collect();
+    // the crossings go into the legend (marker labels would collide with it)
+    let crossed = |m: usize| -> String {
+        let c: Vec<String> = (crossings.iter().filter(|c| c.track == m))
+            .map(|c| format!("{}x{} {:.0}", c.order, whirl_letter(&c.whirl), c.rpm))
+            .collect();
+        if c.is_empty() { String::new() } else { format!(": {} rpm", c.join(", ")) }
+    };
+    let mut labels: Vec<String> = (shown.iter())
+        .map(|(m, t)| format!("mode {} ({} {}){}", m + 1, whirl_letter(&t.whirl_summary), kind_name(t.kind), crossed(*m)))
         .collect();
     labels.extend(orders.iter().map(|k| format!("{k}x")));
-    let curves = camp.tracks.iter().map(|t| &t.frequencies_hz).chain(&lines);
+    let curves = shown.iter().map(|(_, t)| &t.frequencies_hz).chain(&lines);
     let series: Vec<Series> = curves.zip(&labels).map(|(c, l)| Series { label: l, x: n, y: c }).collect();
-    let markers = crossings
-        .iter()
-        .map(|c| (c.rpm, format!("{}x{} {:.0}", c.order, whirl_letter(&c.whirl), c.rpm)))
-        .collect();
+    let markers = crossings.iter().map(|c| (c.rpm, String::new())).collect();
     spindle_plot::line_plot(
         path,
         &Figure {

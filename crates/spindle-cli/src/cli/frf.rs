@@ -173,7 +173,32 @@ pub fn plot(r: &FrfReport, path: &std::path::Path) -> Result<()> {
     let what = if r.pairs.len() == 1 { format!("{} -> {}", r.input, r.output) } else { format!("{} pairs", r.pairs.len()) };
     let title = format!("Receptance {what} at {} rpm: magnitude", r.speed_rpm);
     let title_p = format!("Receptance {what} at {} rpm: phase", r.speed_rpm);
-    let phases: Vec<Vec<f64>> = r.pairs.iter().map(|p| p.phase_rad.iter().map(|v| v.to_degrees()).collect()).collect();
+    // phase unwrapped (continuous through +-180 degrees), in degrees
+    let unwrap = |ph: &[f64]| -> Vec<f64> {
+        let mut out = Vec::with_capacity(ph.len());
+        let mut shift = 0.0;
+        for (k, p) in ph.iter().enumerate() {
+            if k > 0 {
+                let d = p - ph[k - 1];
+                if d > std::f64::consts::PI {
+                    shift -= 2.0 * std::f64::consts::PI;
+                } else if d < -std::f64::consts::PI {
+                    shift += 2.0 * std::f64::consts::PI;
+                }
+            }
+            out.push((p + shift).to_degrees());
+        }
+        out
+    };
+    let phases: Vec<Vec<f64>> = r.pairs.iter().map(|p| unwrap(&p.phase_rad)).collect();
+    // peak labels at least 8 % of the axis apart, so that they do not overlap
+    let span = r.frequency_hz.last().copied().unwrap_or(1.0) - r.frequency_hz.first().copied().unwrap_or(0.0);
+    let mut marks: Vec<(f64, String)> = Vec::new();
+    for p in &r.peaks {
+        if marks.len() < 4 && marks.iter().all(|m| (m.0 - p.0).abs() > 0.08 * span) {
+            marks.push((p.0, format!("{:.0} Hz", p.0)));
+        }
+    }
     let labels: Vec<String> = r.pairs.iter().map(|p| format!("{} / {}", p.output, p.input)).collect();
     let rot = |s: &str| s.ends_with(":ry") || s.ends_with(":rz");
     let unit = if r.pairs.iter().any(|p| rot(&p.input) || rot(&p.output)) { "|H| (m/N, rad/N, m/(N m))" } else { "|H| (m/N)" };
@@ -185,14 +210,14 @@ pub fn plot(r: &FrfReport, path: &std::path::Path) -> Result<()> {
                 x_label: "frequency (Hz)",
                 y_label: unit,
                 series: r.pairs.iter().zip(&labels).map(|(p, l)| Series { label: l, x: &r.frequency_hz, y: &p.magnitude }).collect(),
-                markers: r.peaks.iter().take(4).map(|p| (p.0, format!("{:.0} Hz", p.0))).collect(),
+                markers: marks,
                 log_y: true,
                 x_range: None,
             },
             Figure {
                 title: &title_p,
                 x_label: "frequency (Hz)",
-                y_label: "phase of H (degrees)",
+                y_label: "phase of H (degrees, unwrapped)",
                 series: phases.iter().zip(&labels).map(|(p, l)| Series { label: l, x: &r.frequency_hz, y: p }).collect(),
                 markers: Vec::new(),
                 log_y: false,

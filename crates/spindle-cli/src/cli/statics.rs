@@ -63,13 +63,18 @@ pub fn plot(r: &StaticReport, path: &std::path::Path) -> Result<()> {
     use spindle_plot::{Figure, Series};
     let um = |v: &[f64]| v.iter().map(|u| u * 1e6).collect::<Vec<f64>>();
     let mut curves: Vec<(String, Vec<f64>, Vec<f64>)> = Vec::new();
+    let peak = |v: &[f64]| v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    let top = r.state.shapes.iter().map(|b| peak(&b.ux).max(peak(&b.uy)).max(peak(&b.uz))).fold(0.0, f64::max);
     for b in &r.state.shapes {
         let x: Vec<f64> = b.x.iter().map(|v| v * 1e3).collect();
         for (name, v) in [("ux", &b.ux), ("uy", &b.uy), ("uz", &b.uz)] {
-            curves.push((format!("{} {name}", b.beam), x.clone(), um(v)));
+            // components that stay at round-off of the largest are left out
+            if peak(v) > 1e-9 * top || top == 0.0 {
+                curves.push((format!("{} {name}", b.beam), x.clone(), um(v)));
+            }
         }
     }
-    let title = format!("Static deflection of {} at {} rpm (preload)", r.model, r.state.speed_rpm);
+    let title = format!("Static deflection of {} at {} rpm (zero components not drawn)", r.model, r.state.speed_rpm);
     spindle_plot::line_plot(
         path,
         &Figure {
@@ -111,7 +116,16 @@ pub fn run(args: Args) -> Result<()> {
         writeln!(
             o,
             "{:>8} {:>8} {:>10.2} {:>10.3} {:>10.3} {:>10.4} {:>10.4} {:>10.3} {:>12.4e} {:>12.4e}",
-            b.name, b.r#type, f[0], f[1], f[2], f[3], f[4], b.delta[0] * 1e6, b.k_axial_n_per_m, b.k_radial_n_per_m
+            b.name,
+            b.r#type,
+            f[0] + 0.0,
+            f[1] + 0.0,
+            f[2] + 0.0,
+            f[3] + 0.0,
+            f[4] + 0.0,
+            b.delta[0] * 1e6,
+            b.k_axial_n_per_m,
+            b.k_radial_n_per_m
         )?;
     }
     writeln!(o, "largest displacements along the beams:")?;

@@ -230,8 +230,8 @@ pub fn crossings(sys: &mut SpindleSystem, camp: &Campbell, orders: &[f64]) -> Re
 }
 
 /// Root of `f` in `[a, b]` with `f(a) = fa`, `f(b) = fb` of opposite signs, by Brent's
-/// method (inverse quadratic interpolation, secant, bisection), to `1e-7` of the
-/// bracket's speed scale (the modes are converged to 1e-6, [`CAMPBELL_TOLERANCE`]) or an exactly zero value. Returns the root and the number of
+/// method (inverse quadratic interpolation, secant, bisection), to `1e-6` of the
+/// bracket's speed scale (the modes are converged to 1e-5, [`CAMPBELL_TOLERANCE`]) or an exactly zero value. Returns the root and the number of
 /// evaluations.
 fn brent(f: &mut impl FnMut(f64) -> Result<f64>, a: f64, b: f64, fa: f64, fb: f64) -> Result<(f64, usize)> {
     let (mut a, mut b, mut fa, mut fb) = (a, b, fa, fb);
@@ -241,7 +241,7 @@ fn brent(f: &mut impl FnMut(f64) -> Result<f64>, a: f64, b: f64, fa: f64, fb: f6
     }
     let (mut c, mut fc, mut d) = (a, fa, a);
     let mut bisected = true;
-    let tol = 1e-7 * a.abs().max(b.abs()).max(1.0);
+    let tol = 1e-6 * a.abs().max(b.abs()).max(1.0);
     for k in 0..100 {
         if fb == 0.0 || (b - a).abs() <= tol {
             return Ok((b, k));
@@ -296,8 +296,8 @@ mod tests {
         ] {
             let mut f = |x: f64| Ok(g(x));
             let (r, k) = brent(&mut f, 0.0, 10.0, g(0.0), g(10.0)).unwrap();
-            // stops within the 1e-7 x 10 bracket tolerance
-            assert!((r - root).abs() <= 1e-6, "{r} vs {root}");
+            // stops within the 1e-6 x 10 bracket tolerance
+            assert!((r - root).abs() <= 1e-5, "{r} vs {root}");
             assert!(k < 100);
         }
     }

@@ -16,10 +16,10 @@ use crate::system::{SpindleSystem, reduced_basis_size};
 /// below this, within 1e-8 of the full problem's.
 pub const MODAL_TOLERANCE: f64 = 5e-8;
 
-/// Convergence criterion of the Campbell diagrams and critical speeds: 1e-6 relative
-/// (0.01 rpm at 10 000 rpm) at a fraction of the cost (a basis of 80 to 160 modes on
-/// the reference spindle).
-pub const CAMPBELL_TOLERANCE: f64 = 1e-6;
+/// Convergence criterion of the Campbell diagrams and critical speeds: 1e-5 relative
+/// (0.1 rpm at 10 000 rpm), reached with a basis of 80 modes on the reference spindle
+/// (each speed of a diagram is a static solve and an eigen-solution).
+pub const CAMPBELL_TOLERANCE: f64 = 1e-5;
 
 /// The lowest `n_modes` complex modes of `M x'' + (C + C_s) x' + K x = 0` (`C_s` the
 /// structural `damping`), on a basis of undamped modes of [`reduced_basis_size`] that

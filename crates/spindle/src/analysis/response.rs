@@ -65,7 +65,8 @@ pub struct ProbeResponse {
     pub im: Vec<f64>,
     /// Amplitude `|X|` (m or rad).
     pub amplitude: Vec<f64>,
-    /// Phase `arg X` (degrees, in (-180, 180]).
+    /// Phase `arg X` (degrees, in (-180, 180]); at 0 rpm (no force, amplitude 0) the
+    /// phase the response takes as the speed rises from rest.
     pub phase_deg: Vec<f64>,
 }
 
@@ -110,6 +111,7 @@ pub fn unbalance_response(
     let taps: Vec<usize> = probes.iter().map(|(p, d)| sys.dof(p, *d)).collect::<Result<_>>()?;
     let mut out: Vec<Vec<c64>> = vec![Vec::with_capacity(speeds_rpm.len()); taps.len()];
     let damping = sys.damping_model();
+    let mut zero_speed = Vec::new();
     for &rpm in speeds_rpm {
         if !(rpm.is_finite() && rpm >= 0.0) {
             bail!("unbalance speed {rpm} rpm: must be finite and >= 0");
@@ -118,9 +120,12 @@ pub fn unbalance_response(
         let w = omega.abs();
         let lin = linear_at(sys, omega)?;
         let mut load = vec![c64::new(0.0, 0.0); lin.n_dof()];
+        // at rest the force vanishes with w^2: solve for the limit of X / w^2, which
+        // gives the phase the response starts with (its amplitude is 0)
+        let scale = if w > 0.0 { w * w } else { 1.0 };
         for (u, &(dy, dz)) in unb.iter().zip(&dofs) {
             // F_y = Re(P_y e^{i w t}), P_y = F e^{i s phase}; F_z: P_z = -i s F e^{i s phase}
-            let p = c64::from_polar(u.me * w * w, s_dir * u.phase);
+            let p = c64::from_polar(u.me * scale, s_dir * u.phase);
             load[dy] += p;
             load[dz] += c64::new(0.0, -s_dir) * p;
         }
@@ -129,14 +134,28 @@ pub fn unbalance_response(
         for (o, &t) in out.iter_mut().zip(&taps) {
             o.push(x[t]);
         }
+        if w == 0.0 {
+            zero_speed.push(out.iter().map(|o| o.len() - 1).collect::<Vec<_>>());
+        }
     }
+    // phase in (-180, 180], no negative zero
+    let phase = |v: &c64| {
+        let p = v.im.atan2(v.re) * 180.0 / PI;
+        if p <= -180.0 + 1e-9 { 180.0 } else { p + 0.0 }
+    };
+    let rest: Vec<usize> = zero_speed.into_iter().filter_map(|v| v.first().copied()).collect();
     let probes = out
         .into_iter()
-        .map(|x| ProbeResponse {
-            re: x.iter().map(|v| v.re).collect(),
-            im: x.iter().map(|v| v.im).collect(),
-            amplitude: x.iter().map(|v| v.norm()).collect(),
-            phase_deg: x.iter().map(|v| v.im.atan2(v.re) * 180.0 / PI).collect(),
+        .map(|x| {
+            let phase_deg = x.iter().map(phase).collect();
+            let x: Vec<c64> =
+                x.iter().enumerate().map(|(k, v)| if rest.contains(&k) { c64::new(0.0, 0.0) } else { *v }).collect();
+            ProbeResponse {
+                re: x.iter().map(|v| v.re + 0.0).collect(),
+                im: x.iter().map(|v| v.im + 0.0).collect(),
+                amplitude: x.iter().map(|v| v.norm()).collect(),
+                phase_deg,
+            }
         })
         .collect();
     Ok(UnbalanceResponse { speeds_rpm: speeds_rpm.to_vec(), probes })
