@@ -125,8 +125,7 @@ fn jeffcott_critical_speeds_match_the_closed_forms() {
             eprintln!("{file}: closed form conical {conical} forward {forward}: {exact:.6} rpm");
             let got = find(1.0, if forward { "forward" } else { "backward" }, exact);
             // Rayleigh's quotient is exact to ~1e-8 here (see `critical_rpm`), Brent stops
-            // at 1e-6 of the speed (its last secant step lands far closer on this smooth
-            // function), the modal basis is the full one (15 DOFs). What limits
+            // at 1e-7 of the speed, the modal basis is the full one (15 DOFs). What limits
             // the agreement is the conditioning: the shaft's end nodes (2.6e-5 kg) on
             // 1e9 N/m springs put the highest eigenvalue at 4e13 rad^2/s^2, 6e8 times the
             // cylindrical mode's, and a dense symmetric eigen-solver's absolute error

@@ -206,7 +206,9 @@ pub fn crossings(sys: &mut SpindleSystem, camp: &Campbell, orders: &[f64]) -> Re
                     Ok(cm.frequencies_hz[j] - order * rpm / 60.0)
                 };
                 let (a, b) = (n[s - 1], n[s]);
-                let (root, evaluations) = brent(&mut eval, a, b, g[s - 1], g[s])?;
+                // |g| within 1e-7 of the frequency: the root within ~1e-7 of the speed
+                let f_tol = 1e-7 * order * b / 60.0;
+                let (root, evaluations) = brent(&mut eval, a, b, g[s - 1], g[s], f_tol)?;
                 if last.borrow().0 != root {
                     eval(root)?;
                 }
@@ -230,10 +232,17 @@ pub fn crossings(sys: &mut SpindleSystem, camp: &Campbell, orders: &[f64]) -> Re
 }
 
 /// Root of `f` in `[a, b]` with `f(a) = fa`, `f(b) = fb` of opposite signs, by Brent's
-/// method (inverse quadratic interpolation, secant, bisection), to `1e-6` of the
-/// bracket's speed scale (the modes are converged to 1e-5, [`CAMPBELL_TOLERANCE`]) or an exactly zero value. Returns the root and the number of
+/// method (inverse quadratic interpolation, secant, bisection): stops when the bracket
+/// is below `1e-7` of the root or `|f| <= f_tol`. Returns the root and the number of
 /// evaluations.
-fn brent(f: &mut impl FnMut(f64) -> Result<f64>, a: f64, b: f64, fa: f64, fb: f64) -> Result<(f64, usize)> {
+fn brent(
+    f: &mut impl FnMut(f64) -> Result<f64>,
+    a: f64,
+    b: f64,
+    fa: f64,
+    fb: f64,
+    f_tol: f64,
+) -> Result<(f64, usize)> {
     let (mut a, mut b, mut fa, mut fb) = (a, b, fa, fb);
     if fa.abs() < fb.abs() {
         std::mem::swap(&mut a, &mut b);
@@ -241,9 +250,9 @@ fn brent(f: &mut impl FnMut(f64) -> Result<f64>, a: f64, b: f64, fa: f64, fb: f6
     }
     let (mut c, mut fc, mut d) = (a, fa, a);
     let mut bisected = true;
-    let tol = 1e-6 * a.abs().max(b.abs()).max(1.0);
     for k in 0..100 {
-        if fb == 0.0 || (b - a).abs() <= tol {
+        let tol = 1e-7 * b.abs().max(1.0);
+        if fb.abs() <= f_tol || (b - a).abs() <= tol {
             return Ok((b, k));
         }
         let mut s = if fa != fc && fb != fc {
@@ -295,9 +304,9 @@ mod tests {
             (Box::new(|x: f64| if x < 1.7 { x - 1.7 } else { 10.0 * (x - 1.7) }), 1.7),
         ] {
             let mut f = |x: f64| Ok(g(x));
-            let (r, k) = brent(&mut f, 0.0, 10.0, g(0.0), g(10.0)).unwrap();
-            // stops within the 1e-6 x 10 bracket tolerance
-            assert!((r - root).abs() <= 1e-5, "{r} vs {root}");
+            let (r, k) = brent(&mut f, 0.0, 10.0, g(0.0), g(10.0), 0.0).unwrap();
+            // stops within the 1e-7 bracket tolerance
+            assert!((r - root).abs() <= 1e-6, "{r} vs {root}");
             assert!(k < 100);
         }
     }
