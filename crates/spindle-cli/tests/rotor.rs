@@ -94,7 +94,8 @@ fn unbalance_response_of_the_jeffcott_rotor_with_csv_and_plot() {
 
 #[test]
 fn static_state_of_the_reference_spindle() {
-    let args = statics::Args { model: ModelArgs::new(data("reference.toml")), rpm: Some(1000.0), json: true, plot: None };
+    let args =
+        statics::Args { model: ModelArgs::new(data("reference.toml")), rpm: Some(1000.0), json: true, plot: None };
     let r = statics::report(&args).unwrap();
     assert_eq!(r.state.bearings.len(), 4);
     // the preload is internal: the bearings' axial loads cancel (solve residual 1e-9)

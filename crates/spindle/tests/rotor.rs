@@ -29,7 +29,8 @@ fn system(path: &Path) -> SpindleSystem {
 /// `name` with its `[damping]` table removed, written to a temporary file.
 fn undamped_copy(name: &str) -> PathBuf {
     let text = std::fs::read_to_string(data(name)).unwrap();
-    let kept: Vec<&str> = text.lines().filter(|l| !l.starts_with("[damping]") && !l.starts_with("modal_ratio")).collect();
+    let kept: Vec<&str> =
+        text.lines().filter(|l| !l.starts_with("[damping]") && !l.starts_with("modal_ratio")).collect();
     let p = std::env::temp_dir().join(format!("rotor-test-{}-{name}", std::process::id()));
     std::fs::write(&p, kept.join("\n")).unwrap();
     p
@@ -61,7 +62,8 @@ impl Jeffcott {
     fn integral(&self, f: impl Fn(f64) -> f64) -> f64 {
         let n = 4000;
         let h = self.l / n as f64;
-        let s: f64 = (0..=n).map(|k| f(k as f64 * h) * if k == 0 || k == n { 1.0 } else { [4.0, 2.0][(k + 1) % 2] }).sum();
+        let s: f64 =
+            (0..=n).map(|k| f(k as f64 * h) * if k == 0 || k == n { 1.0 } else { [4.0, 2.0][(k + 1) % 2] }).sum();
         s * h / 3.0
     }
 
@@ -111,7 +113,10 @@ fn jeffcott_critical_speeds_match_the_closed_forms() {
         let camp = analysis::campbell_tracked(&mut sys, &grid, 6, false).unwrap();
         let crit = analysis::crossings(&mut sys, &camp, &[1.0, 2.0]).unwrap();
         for c in &crit {
-            eprintln!("{file}: {}x {} {:?} {:.6} rpm (interpolated {:.3})", c.order, c.whirl, c.kind, c.rpm, c.interpolated_rpm);
+            eprintln!(
+                "{file}: {}x {} {:?} {:.6} rpm (interpolated {:.3})",
+                c.order, c.whirl, c.kind, c.rpm, c.interpolated_rpm
+            );
         }
         let find = |order: f64, whirl: &str, near: f64| {
             crit.iter()
@@ -190,7 +195,14 @@ fn default_complex_modes_match_the_full_eigenproblem() {
     let t0 = std::time::Instant::now();
     let got = sys.complex_modes(omega, 10).unwrap();
     let lin = sys.fe.assemble().unwrap().at_speed(omega, false);
-    let (_, nb) = analysis::converged_complex_modes(&lin, &sys.damping_model(), 10, &sys.whirl_pairs(), analysis::MODAL_TOLERANCE).unwrap();
+    let (_, nb) = analysis::converged_complex_modes(
+        &lin,
+        &sys.damping_model(),
+        10,
+        &sys.whirl_pairs(),
+        analysis::MODAL_TOLERANCE,
+    )
+    .unwrap();
     eprintln!("converged basis {nb} of {} DOFs, {:.2} s for both", sys.n_dof(), t0.elapsed().as_secs_f64());
     // the full state-space eigenproblem of the same linearised system, with the dense
     // structural damping matrix
@@ -313,7 +325,8 @@ fn jones_spindle_unbalance_response_matches_the_dense_direct_solve() {
         let mut x = faer::Mat::<c64>::zeros(nd, 1);
         // F_y = F cos(s w t + phase), F_z = F sin(s w t + phase), written out again
         x[(sys.dof(&at, Dof::Uy).unwrap(), 0)] = c64::new(f * (s_dir * phase).cos(), f * (s_dir * phase).sin());
-        x[(sys.dof(&at, Dof::Uz).unwrap(), 0)] = c64::new(s_dir * f * (s_dir * phase).sin(), -s_dir * f * (s_dir * phase).cos());
+        x[(sys.dof(&at, Dof::Uz).unwrap(), 0)] =
+            c64::new(s_dir * f * (s_dir * phase).sin(), -s_dir * f * (s_dir * phase).cos());
         z.partial_piv_lu().solve_in_place(x.as_mut());
         for (p, &(pt, d)) in probes.iter().enumerate() {
             let xd = x[(sys.dof(&pt, d).unwrap(), 0)];

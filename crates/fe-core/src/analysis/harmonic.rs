@@ -11,8 +11,8 @@ use faer::linalg::solvers::Solve;
 use super::common::{Extra, Sp, check_square, project};
 use super::receptance::frf_basis_size;
 use super::{Damping, natural_modes, static_solve};
-use crate::LinearSystem;
 use crate::FeError;
+use crate::LinearSystem;
 
 /// The dynamic stiffness `Z(w) = K - w^2 M + i w C` on the union pattern of `M`, `C`,
 /// `K`, with its symbolic LU computed once and the numeric storage and workspace reused
@@ -199,11 +199,8 @@ fn harmonic_modal(sys: &LinearSystem, damping: &Damping, w: f64, f: &[c64]) -> R
     if !w.is_finite() || f.iter().any(|v| !(v.re.is_finite() && v.im.is_finite())) {
         return Err(FeError::invalid("harmonic_response: w or f", w, "must be finite"));
     }
-    let nb = if n <= FULL_MODAL_BASIS_MAX {
-        n
-    } else {
-        frf_basis_size(sys, &[w.abs() / (2.0 * std::f64::consts::PI)])?
-    };
+    let nb =
+        if n <= FULL_MODAL_BASIS_MAX { n } else { frf_basis_size(sys, &[w.abs() / (2.0 * std::f64::consts::PI)])? };
     let modes = natural_modes(&sys.m, &sys.k, nb)?;
     let Phi = &modes.shapes;
     let nb = Phi.ncols();
@@ -220,9 +217,8 @@ fn harmonic_modal(sys: &LinearSystem, damping: &Damping, w: f64, f: &[c64]) -> R
         let re: Vec<f64> = f.iter().map(|v| v.re).collect();
         let im: Vec<f64> = f.iter().map(|v| v.im).collect();
         if let (Ok(xr), Ok(xi)) = (static_solve(&sys.k, &re), static_solve(&sys.k, &im)) {
-            let modal: Vec<c64> = (0..nb)
-                .map(|r| (0..n).map(|i| f[i] * Phi[(i, r)]).sum::<c64>() / modes.eigenvalues[r])
-                .collect();
+            let modal: Vec<c64> =
+                (0..nb).map(|r| (0..n).map(|i| f[i] * Phi[(i, r)]).sum::<c64>() / modes.eigenvalues[r]).collect();
             for i in 0..n {
                 let m: c64 = (0..nb).map(|r| modal[r] * Phi[(i, r)]).sum();
                 x[i] += c64::new(xr[i], xi[i]) - m;

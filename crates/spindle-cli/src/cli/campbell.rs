@@ -185,7 +185,8 @@ pub fn plot_diagram(
     // modes far above every order line cross none and would squash the others: drawn
     // only up to twice the highest order line (all of them without orders)
     let top = lines.iter().flatten().fold(0.0f64, |a, v| a.max(*v));
-    let low = |t: &&analysis::Track| top == 0.0 || t.frequencies_hz.iter().fold(f64::INFINITY, |a, v| a.min(*v)) <= 2.0 * top;
+    let low =
+        |t: &&analysis::Track| top == 0.0 || t.frequencies_hz.iter().fold(f64::INFINITY, |a, v| a.min(*v)) <= 2.0 * top;
     let shown: Vec<(usize, &analysis::Track)> = camp.tracks.iter().enumerate().filter(|(_, t)| low(t)).collect();
     // the crossings go into the legend (marker labels would collide with it)
     let crossed = |m: usize| -> String {
@@ -195,7 +196,9 @@ pub fn plot_diagram(
         if c.is_empty() { String::new() } else { format!(": {} rpm", c.join(", ")) }
     };
     let mut labels: Vec<String> = (shown.iter())
-        .map(|(m, t)| format!("mode {} ({} {}){}", m + 1, whirl_letter(&t.whirl_summary), kind_name(t.kind), crossed(*m)))
+        .map(|(m, t)| {
+            format!("mode {} ({} {}){}", m + 1, whirl_letter(&t.whirl_summary), kind_name(t.kind), crossed(*m))
+        })
         .collect();
     labels.extend(orders.iter().map(|k| format!("{k}x")));
     let curves = shown.iter().map(|(_, t)| &t.frequencies_hz).chain(&lines);
@@ -273,7 +276,13 @@ pub fn run(args: Args) -> Result<()> {
         o.flush()?;
         return Ok(());
     }
-    writeln!(o, "{}: Campbell diagram, {} modes tracked by shape (MAC) over {} speeds", r.model, r.tracks.len(), r.speeds_rpm.len())?;
+    writeln!(
+        o,
+        "{}: Campbell diagram, {} modes tracked by shape (MAC) over {} speeds",
+        r.model,
+        r.tracks.len(),
+        r.speeds_rpm.len()
+    )?;
     writeln!(o, "each cell: damped frequency (Hz) and whirl letter")?;
     let head: Vec<String> = (r.tracks.iter().enumerate())
         .map(|(m, t)| format!("{:>11}", format!("{}:{}{}", m + 1, whirl_letter(&t.whirl), &kind_name(t.kind)[..3])))
@@ -289,7 +298,11 @@ pub fn run(args: Args) -> Result<()> {
     writeln!(o, "{LEGEND}")?;
     if !r.orders.is_empty() {
         let ord: Vec<String> = r.orders.iter().map(|k| format!("{k}x")).collect();
-        writeln!(o, "\ncrossings with {} (damped modes; `spindle critical` for the undamped critical speeds):", ord.join(", "))?;
+        writeln!(
+            o,
+            "\ncrossings with {} (damped modes; `spindle critical` for the undamped critical speeds):",
+            ord.join(", ")
+        )?;
         if r.crossings.is_empty() {
             writeln!(o, "  none in the speed range")?;
         } else {

@@ -67,9 +67,12 @@ fn max_rpm(args: &Args, sys: &SpindleSystem) -> Result<f64> {
             sys.check_speed(r, "--max-rpm")?;
             Ok(r)
         }
-        None => sys.bearings.iter().map(|b| b.limiting_speed_rpm).reduce(f64::min).ok_or_else(|| {
-            anyhow!("the model has no bearings to take a limiting speed from: give --max-rpm RPM")
-        }),
+        None => sys
+            .bearings
+            .iter()
+            .map(|b| b.limiting_speed_rpm)
+            .reduce(f64::min)
+            .ok_or_else(|| anyhow!("the model has no bearings to take a limiting speed from: give --max-rpm RPM")),
     }
 }
 

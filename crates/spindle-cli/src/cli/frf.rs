@@ -170,7 +170,8 @@ pub fn report(args: &Args) -> Result<FrfReport> {
 /// largest peaks of the first pair marked.
 pub fn plot(r: &FrfReport, path: &std::path::Path) -> Result<()> {
     use spindle_plot::{Figure, Series};
-    let what = if r.pairs.len() == 1 { format!("{} -> {}", r.input, r.output) } else { format!("{} pairs", r.pairs.len()) };
+    let what =
+        if r.pairs.len() == 1 { format!("{} -> {}", r.input, r.output) } else { format!("{} pairs", r.pairs.len()) };
     let title = format!("Receptance {what} at {} rpm: magnitude", r.speed_rpm);
     let title_p = format!("Receptance {what} at {} rpm: phase", r.speed_rpm);
     // phase unwrapped (continuous through +-180 degrees), in degrees
@@ -201,7 +202,8 @@ pub fn plot(r: &FrfReport, path: &std::path::Path) -> Result<()> {
     }
     let labels: Vec<String> = r.pairs.iter().map(|p| format!("{} / {}", p.output, p.input)).collect();
     let rot = |s: &str| s.ends_with(":ry") || s.ends_with(":rz");
-    let unit = if r.pairs.iter().any(|p| rot(&p.input) || rot(&p.output)) { "|H| (m/N, rad/N, m/(N m))" } else { "|H| (m/N)" };
+    let unit =
+        if r.pairs.iter().any(|p| rot(&p.input) || rot(&p.output)) { "|H| (m/N, rad/N, m/(N m))" } else { "|H| (m/N)" };
     spindle_plot::stacked_plot(
         path,
         &[
@@ -209,7 +211,12 @@ pub fn plot(r: &FrfReport, path: &std::path::Path) -> Result<()> {
                 title: &title,
                 x_label: "frequency (Hz)",
                 y_label: unit,
-                series: r.pairs.iter().zip(&labels).map(|(p, l)| Series { label: l, x: &r.frequency_hz, y: &p.magnitude }).collect(),
+                series: r
+                    .pairs
+                    .iter()
+                    .zip(&labels)
+                    .map(|(p, l)| Series { label: l, x: &r.frequency_hz, y: &p.magnitude })
+                    .collect(),
                 markers: marks,
                 log_y: true,
                 x_range: None,
@@ -218,7 +225,11 @@ pub fn plot(r: &FrfReport, path: &std::path::Path) -> Result<()> {
                 title: &title_p,
                 x_label: "frequency (Hz)",
                 y_label: "phase of H (degrees, unwrapped)",
-                series: phases.iter().zip(&labels).map(|(p, l)| Series { label: l, x: &r.frequency_hz, y: p }).collect(),
+                series: phases
+                    .iter()
+                    .zip(&labels)
+                    .map(|(p, l)| Series { label: l, x: &r.frequency_hz, y: p })
+                    .collect(),
                 markers: Vec::new(),
                 log_y: false,
                 x_range: None,
@@ -261,7 +272,14 @@ pub fn run(args: Args) -> Result<()> {
     } else if args.csv {
         write!(o, "{}", csv(&r))?;
     } else {
-        writeln!(o, "receptances at {} rpm, {} points ({} to {} Hz)", r.speed_rpm, r.frequency_hz.len(), args.fmin, args.fmax)?;
+        writeln!(
+            o,
+            "receptances at {} rpm, {} points ({} to {} Hz)",
+            r.speed_rpm,
+            r.frequency_hz.len(),
+            args.fmin,
+            args.fmax
+        )?;
         for p in &r.pairs {
             writeln!(o, "{} -> {}: largest peaks", p.input, p.output)?;
             for (f, m) in &p.peaks {

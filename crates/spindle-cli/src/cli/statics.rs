@@ -103,7 +103,11 @@ pub fn run(args: Args) -> Result<()> {
         return Ok(());
     }
     let s = &r.state;
-    writeln!(o, "{}: static state at {} rpm ({} DOFs, {} Newton iterations)", r.model, s.speed_rpm, r.n_dof, s.iterations)?;
+    writeln!(
+        o,
+        "{}: static state at {} rpm ({} DOFs, {} Newton iterations)",
+        r.model, s.speed_rpm, r.n_dof, s.iterations
+    )?;
     writeln!(o, "loads: {}", r.loads)?;
     writeln!(o, "bearings (load the inner ring puts on the bearing; the reaction on the shaft is its opposite):")?;
     writeln!(

@@ -100,7 +100,11 @@ pub fn report(args: &Args) -> Result<UnbalanceReport> {
     }
     let at = spec.point(&args.at, "--at").map_err(|e| anyhow!(e))?;
     if !spec.rotating(at.beam) {
-        return Err(anyhow!("--at {}: beam `{}` does not rotate; an unbalance sits on a rotating beam", args.at, spec.beam_name(at.beam)));
+        return Err(anyhow!(
+            "--at {}: beam `{}` does not rotate; an unbalance sits on a rotating beam",
+            args.at,
+            spec.beam_name(at.beam)
+        ));
     }
     let probes = (args.probe.iter()).map(|p| parse_probe(&spec, p, "--probe")).collect::<Result<Vec<_>>>()?;
     let mut extra: Vec<_> = probes.iter().map(|p| p.0).collect();
@@ -151,7 +155,11 @@ pub fn plot(r: &UnbalanceReport, path: &std::path::Path) -> Result<()> {
                 title: &title,
                 x_label: "speed (rpm)",
                 y_label: unit,
-                series: r.probes.iter().map(|p| Series { label: &p.probe, x: &r.speeds_rpm, y: &p.amplitude }).collect(),
+                series: r
+                    .probes
+                    .iter()
+                    .map(|p| Series { label: &p.probe, x: &r.speeds_rpm, y: &p.amplitude })
+                    .collect(),
                 markers: Vec::new(),
                 log_y: true,
                 x_range: None,
@@ -160,7 +168,11 @@ pub fn plot(r: &UnbalanceReport, path: &std::path::Path) -> Result<()> {
                 title: &title_p,
                 x_label: "speed (rpm)",
                 y_label: "phase (degrees)",
-                series: r.probes.iter().map(|p| Series { label: &p.probe, x: &r.speeds_rpm, y: &p.phase_deg }).collect(),
+                series: r
+                    .probes
+                    .iter()
+                    .map(|p| Series { label: &p.probe, x: &r.speeds_rpm, y: &p.phase_deg })
+                    .collect(),
                 markers: Vec::new(),
                 log_y: false,
                 x_range: None,
@@ -205,7 +217,11 @@ pub fn run(args: Args) -> Result<()> {
         o.flush()?;
         return Ok(());
     }
-    writeln!(o, "{}: unbalance {} kg m at {}, {} deg; steady-state linear response about the static preloaded state", r.model, r.me_kg_m, r.at, r.phase_deg)?;
+    writeln!(
+        o,
+        "{}: unbalance {} kg m at {}, {} deg; steady-state linear response about the static preloaded state",
+        r.model, r.me_kg_m, r.at, r.phase_deg
+    )?;
     let head: Vec<String> = r.probes.iter().map(|p| format!("{:>28}", format!("{} (m, deg)", p.probe))).collect();
     writeln!(o, "{:>11} {}", "speed (rpm)", head.join(" "))?;
     for (k, n) in r.speeds_rpm.iter().enumerate() {

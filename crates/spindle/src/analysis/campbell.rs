@@ -197,12 +197,14 @@ pub fn crossings(sys: &mut SpindleSystem, camp: &Campbell, orders: &[f64]) -> Re
                 let reference = &tr.shapes[s - 1];
                 let last = std::cell::RefCell::new((f64::NAN, 0.0, Whirl::Mixed, Vec::new()));
                 let mut eval = |rpm: f64| -> Result<f64> {
-                    let cm = modes_at(sys, sys.omega_from_rpm(rpm), camp.n_candidates, camp.damped, CAMPBELL_TOLERANCE)?;
+                    let cm =
+                        modes_at(sys, sys.omega_from_rpm(rpm), camp.n_candidates, camp.damped, CAMPBELL_TOLERANCE)?;
                     let cand = columns(&cm);
                     let j = (0..cand.len())
                         .max_by(|&a, &b| mac(reference, &cand[a]).total_cmp(&mac(reference, &cand[b])))
                         .ok_or_else(|| solve!("critical speed near {rpm} rpm: no oscillating mode"))?;
-                    *last.borrow_mut() = (rpm, cm.frequencies_hz[j], cm.whirl[j], cand[j].iter().map(|v| v.norm()).collect());
+                    *last.borrow_mut() =
+                        (rpm, cm.frequencies_hz[j], cm.whirl[j], cand[j].iter().map(|v| v.norm()).collect());
                     Ok(cm.frequencies_hz[j] - order * rpm / 60.0)
                 };
                 let (a, b) = (n[s - 1], n[s]);
@@ -235,14 +237,7 @@ pub fn crossings(sys: &mut SpindleSystem, camp: &Campbell, orders: &[f64]) -> Re
 /// method (inverse quadratic interpolation, secant, bisection): stops when the bracket
 /// is below `1e-7` of the root or `|f| <= f_tol`. Returns the root and the number of
 /// evaluations.
-fn brent(
-    f: &mut impl FnMut(f64) -> Result<f64>,
-    a: f64,
-    b: f64,
-    fa: f64,
-    fb: f64,
-    f_tol: f64,
-) -> Result<(f64, usize)> {
+fn brent(f: &mut impl FnMut(f64) -> Result<f64>, a: f64, b: f64, fa: f64, fb: f64, f_tol: f64) -> Result<(f64, usize)> {
     let (mut a, mut b, mut fa, mut fb) = (a, b, fa, fb);
     if fa.abs() < fb.abs() {
         std::mem::swap(&mut a, &mut b);
@@ -256,7 +251,9 @@ fn brent(
             return Ok((b, k));
         }
         let mut s = if fa != fc && fb != fc {
-            a * fb * fc / ((fa - fb) * (fa - fc)) + b * fa * fc / ((fb - fa) * (fb - fc)) + c * fa * fb / ((fc - fa) * (fc - fb))
+            a * fb * fc / ((fa - fb) * (fa - fc))
+                + b * fa * fc / ((fb - fa) * (fb - fc))
+                + c * fa * fb / ((fc - fa) * (fc - fb))
         } else {
             b - fb * (b - a) / (fb - fa)
         };

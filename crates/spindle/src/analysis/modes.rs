@@ -1,7 +1,7 @@
 //! Complex modes at one speed on a converged modal basis.
 
-use fe_core::LinearSystem;
 use faer::c64;
+use fe_core::LinearSystem;
 use fe_core::analysis::{ComplexModes, Damping, WHIRL_THRESHOLD, Whirl, complex_modes_damped, forward_fraction};
 
 use crate::error::Result;
