@@ -36,6 +36,9 @@ fn undamped_copy(name: &str) -> PathBuf {
     p
 }
 
+/// A function of the position along the shaft (m).
+type Profile = Box<dyn Fn(f64) -> f64>;
+
 /// The Jeffcott rotor of `data/spindles/jeffcott*.toml`: shaft length, E I, the shaft's
 /// mass and diametral inertia per length, the disk and the support stiffness.
 struct Jeffcott {
@@ -78,7 +81,7 @@ impl Jeffcott {
         let (l, ei, kb) = (self.l, self.ei, self.kb);
         let sg = if forward { -1.0 } else { 1.0 };
         // static shape w(x) and slope for a unit load, and the load's work
-        let (w, dw, stiff_work, disk): (Box<dyn Fn(f64) -> f64>, Box<dyn Fn(f64) -> f64>, f64, f64) = if !conical {
+        let (w, dw, stiff_work, disk): (Profile, Profile, f64, f64) = if !conical {
             let wc = l.powi(3) / (48.0 * ei) + 1.0 / (2.0 * kb);
             let half = move |x: f64| (3.0 * l * l * x - 4.0 * x.powi(3)) / (48.0 * ei) + 1.0 / (2.0 * kb);
             let dhalf = move |x: f64| (3.0 * l * l - 12.0 * x * x) / (48.0 * ei);
