@@ -298,6 +298,38 @@ mod tests {
     }
 
     #[test]
+    fn damped_harmonic_response_matches_the_dense_solve_with_the_damping_matrix() {
+        use crate::analysis::{Damping, structural_damping};
+        let model = rotor(12, true);
+        let lin = model.assemble().unwrap().at_speed(1500.0, false);
+        let n = lin.n_dof();
+        let f: Vec<c64> = (0..n).map(|i| c64::new((0.7 * i as f64).cos(), (0.2 * i as f64).sin())).collect();
+        for damping in [Damping::Modal { ratio: 0.02 }, Damping::Rayleigh { alpha: 15.0, beta: 3e-6 }, Damping::None] {
+            let cs = structural_damping(&lin.m, &lin.k, &damping).unwrap();
+            for w in [0.0, 900.0, 4000.0] {
+                let x = harmonic_response_damped(&lin, &damping, w, &f).unwrap();
+                // the dense solve of [K - w^2 M + i w (C + C_s)] x = f, C_s the dense
+                // damping matrix (modal: over all n modes)
+                let mut z = dense_z(&lin.m, &lin.c, &lin.k, w);
+                for i in 0..n {
+                    for j in 0..n {
+                        z[(i, j)] += c64::new(0.0, w * cs[(i, j)]);
+                    }
+                }
+                let lu = z.partial_piv_lu();
+                let mut xd = Mat::<c64>::from_fn(n, 1, |i, _| f[i]);
+                lu.solve_in_place(xd.as_mut());
+                let cond = norm1(&z) * norm1(&lu.inverse());
+                let xn: f64 = (0..n).map(|i| xd[(i, 0)].norm()).fold(0.0, f64::max);
+                let err = (0..n).map(|i| (x[i] - xd[(i, 0)]).norm()).fold(0.0, f64::max) / xn;
+                // the full modal basis (65 DOFs) or the sparse solve: exact methods, apart by
+                // eps cond(Z) and the eigen-solver's round-off (~1e-13 relative)
+                assert!(err <= 1e-10 + 100.0 * f64::EPSILON * cond, "{damping:?}, w = {w}: {err:e}, cond {cond:e}");
+            }
+        }
+    }
+
+    #[test]
     fn harmonic_response_of_a_single_dof_oscillator_and_its_errors() {
         use faer::sparse::Triplet;
         let one = |v: f64| Sp::try_new_from_triplets(1, 1, &[Triplet::new(0, 0, v)]).unwrap();
