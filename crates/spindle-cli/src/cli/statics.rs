@@ -109,6 +109,16 @@ pub fn run(args: Args) -> Result<()> {
         r.model, s.speed_rpm, r.n_dof, s.iterations
     )?;
     writeln!(o, "loads: {}", r.loads)?;
+    if s.bearings.is_empty() {
+        writeln!(o, "no bearings (the model is held by springs)")?;
+    } else {
+        write_bearings(&mut o, s)?;
+    }
+    write_shapes(&mut o, s)
+}
+
+/// The bearing table of the text report.
+fn write_bearings(o: &mut impl Write, s: &StaticDeflection) -> Result<()> {
     writeln!(o, "bearings (load the inner ring puts on the bearing; the reaction on the shaft is its opposite):")?;
     writeln!(
         o,
@@ -116,22 +126,27 @@ pub fn run(args: Args) -> Result<()> {
         "bearing", "type", "Fx (N)", "Fy (N)", "Fz (N)", "My (N m)", "Mz (N m)", "dx (um)", "k_ax (N/m)", "k_rad (N/m)"
     )?;
     for b in &s.bearings {
-        let f = b.force;
+        let f = b.force.map(|v| v + 0.0);
         writeln!(
             o,
             "{:>8} {:>8} {:>10.2} {:>10.3} {:>10.3} {:>10.4} {:>10.4} {:>10.3} {:>12.4e} {:>12.4e}",
             b.name,
             b.r#type,
-            f[0] + 0.0,
-            f[1] + 0.0,
-            f[2] + 0.0,
-            f[3] + 0.0,
-            f[4] + 0.0,
+            f[0],
+            f[1],
+            f[2],
+            f[3],
+            f[4],
             b.delta[0] * 1e6,
             b.k_axial_n_per_m,
             b.k_radial_n_per_m
         )?;
     }
+    Ok(())
+}
+
+/// The largest displacements along every beam (the end of the text report).
+fn write_shapes(o: &mut impl Write, s: &StaticDeflection) -> Result<()> {
     writeln!(o, "largest displacements along the beams:")?;
     for b in &s.shapes {
         let max = |v: &[f64]| v.iter().fold(0.0f64, |a, x| if x.abs() > a.abs() { *x } else { a });
