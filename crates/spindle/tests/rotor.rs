@@ -376,3 +376,41 @@ fn static_bearing_reactions_are_in_equilibrium() {
         assert!(ux > 1e-7 && ur <= 1e-9 * ux.max(1.0), "ux {ux}, radial {ur}");
     }
 }
+
+#[test]
+fn campbell_tracks_modes_through_crossings_by_shape() {
+    // the Jeffcott rotor's backward conical mode falls with speed through the axial
+    // (50.2 Hz) and cylindrical (34.9 Hz) modes, which do not depend on the speed: a
+    // diagram sorted by frequency would swap them there, tracking by shape must not
+    let mut sys = system(&data("jeffcott.toml"));
+    let grid: Vec<f64> = (0..=40).map(|k| 1000.0 * k as f64).collect();
+    let camp = analysis::campbell_tracked(&mut sys, &grid, 5, false).unwrap();
+    let j = Jeffcott::new(1e6);
+    let f_cyl = j.critical_rpm(false, true) / 60.0;
+    let (mut flat, mut falling) = (0, 0);
+    for t in &camp.tracks {
+        let (lo, hi) = t.frequencies_hz.iter().fold((f64::INFINITY, 0.0f64), |(a, b), f| (a.min(*f), b.max(*f)));
+        eprintln!("{:?} {}: {lo:.3} .. {hi:.3} Hz", t.kind, t.whirl_summary);
+        if hi - lo <= 1e-5 * hi {
+            // a speed-independent mode: the cylindrical pair (f = sqrt(k/m), to the
+            // Rayleigh quotient's 1e-7 here) or the axial mode
+            flat += 1;
+            if t.kind == spindle_dynamics::system::ModeKind::Axial {
+                // an axial mode has no whirl sense
+                assert_eq!(t.whirl_summary, "mixed");
+            }
+            assert!((lo - f_cyl).abs() <= 1e-6 * f_cyl || (lo - 50.234).abs() < 0.01, "{lo} Hz");
+        } else if t.whirl_summary == "backward" {
+            // the backward conical mode: falls monotonically, through both others
+            falling += 1;
+            assert!(t.frequencies_hz.windows(2).all(|w| w[1] < w[0]), "{:?}", t.frequencies_hz);
+            assert!(lo < f_cyl && t.frequencies_hz[0] > 50.3, "{lo} .. {hi}");
+        }
+    }
+    assert_eq!(
+        (flat, falling),
+        (3, 1),
+        "tracks: {:?}",
+        camp.tracks.iter().map(|t| &t.frequencies_hz).collect::<Vec<_>>()
+    );
+}

@@ -128,7 +128,8 @@ pub fn campbell_tracked(sys: &mut SpindleSystem, speeds_rpm: &[f64], n_modes: us
         for (tr, &(j, m)) in tracks.iter_mut().zip(&picks) {
             tr.frequencies_hz.push(cm.frequencies_hz[j]);
             tr.damping_ratios.push(cm.damping_ratios[j]);
-            tr.whirl.push(whirl_relative(cm.whirl[j], spin, rpm).to_string());
+            let kind = sys.mode_kind(&cand[j].iter().map(|v| v.norm()).collect::<Vec<f64>>());
+            tr.whirl.push(whirl_of(cm.whirl[j], kind, spin, rpm).to_string());
             tr.mac.push(m);
             tr.shapes.push(cand[j].clone());
         }
@@ -139,6 +140,15 @@ pub fn campbell_tracked(sys: &mut SpindleSystem, speeds_rpm: &[f64], n_modes: us
         tr.whirl_summary = majority(tr.whirl.iter().zip(speeds_rpm).filter(|(_, r)| **r > 0.0).map(|(w, _)| w));
     }
     Ok(Campbell { speeds_rpm: speeds_rpm.to_vec(), damped, tracks, n_candidates: n_cand })
+}
+
+/// The whirl label of a mode: relative to the spin ([`whirl_relative`]); an axial mode,
+/// whose radial orbits are round-off, has no whirl sense ("mixed", "none" at 0 rpm).
+fn whirl_of(w: Whirl, kind: ModeKind, spin: f64, rpm: f64) -> &'static str {
+    match kind {
+        ModeKind::Axial => whirl_relative(Whirl::Mixed, spin, rpm),
+        _ => whirl_relative(w, spin, rpm),
+    }
 }
 
 /// The most frequent label ("none" for none; ties to the first seen).
@@ -215,11 +225,12 @@ pub fn crossings(sys: &mut SpindleSystem, camp: &Campbell, orders: &[f64]) -> Re
                     eval(root)?;
                 }
                 let (rpm, f, w, abs_shape) = last.into_inner();
+                let kind = sys.mode_kind(&abs_shape);
                 out.push(CriticalSpeed {
                     order,
                     track: t,
-                    whirl: whirl_relative(w, spin, rpm).to_string(),
-                    kind: sys.mode_kind(&abs_shape),
+                    whirl: whirl_of(w, kind, spin, rpm).to_string(),
+                    kind,
                     rpm,
                     frequency_hz: f,
                     interpolated_rpm: a + (b - a) * g[s - 1] / (g[s - 1] - g[s]),
