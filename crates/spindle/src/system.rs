@@ -690,12 +690,16 @@ impl SpindleSystem {
     /// On a reduced modal basis, from [`reduced_basis_size`] modes doubled until the
     /// eigenvalues are converged ([`crate::analysis::converged_complex_modes`]), with the
     /// structural damping projected on it ([`analysis::complex_modes_damped`]): no
-    /// `n x n` matrix is built, so fine meshes beyond the dense limit run too.
+    /// `n x n` matrix is built, so fine meshes beyond the dense limit run too. A
+    /// degenerate pair (equal frequencies) is given as its forward and backward
+    /// circular combinations.
     pub fn complex_modes(&mut self, omega: f64, n_modes: usize) -> Result<ComplexModes> {
         let sys = self.linear_system_sparse(omega)?;
         let pairs = self.whirl_pairs();
         let tol = crate::analysis::MODAL_TOLERANCE;
-        Ok(crate::analysis::converged_complex_modes(&sys, &self.damping_model(), n_modes, &pairs, tol)?.0)
+        let mut cm = crate::analysis::converged_complex_modes(&sys, &self.damping_model(), n_modes, &pairs, tol)?.0;
+        crate::analysis::modes::circular_pairs(&mut cm, &pairs);
+        Ok(cm)
     }
 
     /// Receptance `out / in` (m/N or rad/(N m) ...) at frequencies `freqs_hz`, speed

@@ -96,7 +96,7 @@ const PAIR_TOLERANCE: f64 = 1e-6;
 /// solver's basis of such a pair is arbitrary (two planar modes, or any mix); the
 /// circular combinations are the ones a speed above zero would single out, so they
 /// whirl-label and track consistently.
-fn circular_pairs(cm: &mut ComplexModes, pairs: &[(usize, usize)]) {
+pub(crate) fn circular_pairs(cm: &mut ComplexModes, pairs: &[(usize, usize)]) {
     let nm = cm.eigenvalues.len();
     let mut j = 0;
     while j + 1 < nm && !pairs.is_empty() {
