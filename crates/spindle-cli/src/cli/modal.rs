@@ -248,8 +248,8 @@ pub fn run(args: Args) -> Result<()> {
             "{:>4} {:>12.2} {:>10.4} {:>9} {:>8} {:>18.2} {:>8}",
             i + 1,
             r.frequencies_hz[i],
-            // round-off of an undamped mode prints as 0, not -0.0000
-            if r.damping_ratios[i].abs() < 1e-12 { 0.0 } else { r.damping_ratios[i] },
+            // below the printed resolution: 0, not -0.0000 (round-off of an undamped mode)
+            if r.damping_ratios[i].abs() < 5e-5 { 0.0 } else { r.damping_ratios[i] },
             r.whirl[i],
             name(r.kinds.get(i)),
             f0,
