@@ -6,8 +6,13 @@ use faer::sparse::linalg::lu::{NumericLu, SymbolicLu, factorize_symbolic_lu};
 use faer::sparse::{SparseColMat, SymbolicSparseColMat, Triplet};
 use faer::{Mat, MatMut, Par, c64};
 
-use super::common::{Sp, check_square};
+use faer::linalg::solvers::Solve;
+
+use super::common::{Extra, Sp, check_square, project};
+use super::receptance::frf_basis_size;
+use super::{Damping, natural_modes, static_solve};
 use crate::FeError;
+use crate::LinearSystem;
 
 /// The dynamic stiffness `Z(w) = K - w^2 M + i w C` on the union pattern of `M`, `C`,
 /// `K`, with its symbolic LU computed once and the numeric storage and workspace reused
@@ -154,6 +159,82 @@ pub fn harmonic_response(m: &Sp, c: &Sp, k: &Sp, w: f64, f: &[c64]) -> Result<Ve
     Ok(x)
 }
 
+/// Steady-state response to the harmonic load `f` (as [`harmonic_response`]) of
+/// `M q'' + (C + C_s) q' + K q = Re(f e^{i w t})`, with the structural damping `C_s`
+/// given as a [`Damping`] model: [`Damping::None`] and [`Damping::Rayleigh`] are the
+/// exact sparse solve (`C_s = alpha M + beta K` is sparse); modal damping, which has no
+/// sparse matrix, is modal superposition with the damping projected exactly on the
+/// modes: on every undamped mode (exact) up to [`FULL_MODAL_BASIS_MAX`] DOFs, beyond on
+/// those up to 5 times `w` (the basis of [`receptance_damped`](super::receptance_damped))
+/// plus the static residual `K^{-1} f - Phi Lambda^{-1} Phi^T f` of the truncated modes.
+pub fn harmonic_response_damped(sys: &LinearSystem, damping: &Damping, w: f64, f: &[c64]) -> Result<Vec<c64>, FeError> {
+    match damping {
+        Damping::None => harmonic_response(&sys.m, &sys.c, &sys.k, w, f),
+        Damping::Rayleigh { alpha, beta } => {
+            for (what, v) in [("damping.alpha", *alpha), ("damping.beta", *beta)] {
+                if !v.is_finite() || v < 0.0 {
+                    return Err(FeError::invalid(what, v, "must be finite and >= 0"));
+                }
+            }
+            let c = crate::sparse::add(&[(1.0, &sys.c), (*alpha, &sys.m), (*beta, &sys.k)])?;
+            harmonic_response(&sys.m, &c, &sys.k, w, f)
+        }
+        _ => harmonic_modal(sys, damping, w, f),
+    }
+}
+
+/// Largest model (DOFs) whose modally damped harmonic response is solved on the full
+/// modal basis: one dense eigen-solution and one dense complex LU per call, about 0.3 s
+/// at 540 DOFs; beyond, the truncated basis with the static residual (which errs by
+/// ~1e-3 on the reference spindle at 400 Hz and 24 000 rpm, mostly the gyroscopic
+/// coupling to the truncated modes).
+pub const FULL_MODAL_BASIS_MAX: usize = 1500;
+
+/// The modal-superposition path of [`harmonic_response_damped`].
+fn harmonic_modal(sys: &LinearSystem, damping: &Damping, w: f64, f: &[c64]) -> Result<Vec<c64>, FeError> {
+    let n = sys.n_dof();
+    if f.len() != n {
+        return Err(FeError::DimensionMismatch { what: "harmonic_response: f", expected: n, got: f.len() });
+    }
+    if !w.is_finite() || f.iter().any(|v| !(v.re.is_finite() && v.im.is_finite())) {
+        return Err(FeError::invalid("harmonic_response: w or f", w, "must be finite"));
+    }
+    let nb =
+        if n <= FULL_MODAL_BASIS_MAX { n } else { frf_basis_size(sys, &[w.abs() / (2.0 * std::f64::consts::PI)])? };
+    let modes = natural_modes(&sys.m, &sys.k, nb)?;
+    let Phi = &modes.shapes;
+    let nb = Phi.ncols();
+    let (Kr, Cr) = project(sys, Extra::Model(damping), &modes)?;
+    let Z = Mat::<c64>::from_fn(nb, nb, |i, j| {
+        let m = if i == j { 1.0 } else { 0.0 };
+        c64::new(Kr[(i, j)] - w * w * m, w * Cr[(i, j)])
+    });
+    let mut q = Mat::<c64>::from_fn(nb, 1, |r, _| (0..n).map(|i| f[i] * Phi[(i, r)]).sum());
+    Z.partial_piv_lu().solve_in_place(q.as_mut());
+    let mut x: Vec<c64> = (0..n).map(|i| (0..nb).map(|r| q[(r, 0)] * Phi[(i, r)]).sum()).collect();
+    // static residual of the truncated modes, if K is regular (no rigid-body mode)
+    if nb < n && modes.eigenvalues.iter().all(|&l| l > 0.0) {
+        let re: Vec<f64> = f.iter().map(|v| v.re).collect();
+        let im: Vec<f64> = f.iter().map(|v| v.im).collect();
+        if let (Ok(xr), Ok(xi)) = (static_solve(&sys.k, &re), static_solve(&sys.k, &im)) {
+            let modal: Vec<c64> =
+                (0..nb).map(|r| (0..n).map(|i| f[i] * Phi[(i, r)]).sum::<c64>() / modes.eigenvalues[r]).collect();
+            for i in 0..n {
+                let m: c64 = (0..nb).map(|r| modal[r] * Phi[(i, r)]).sum();
+                x[i] += c64::new(xr[i], xi[i]) - m;
+            }
+        }
+    }
+    if let Some(i) = x.iter().position(|v| !(v.re.is_finite() && v.im.is_finite())) {
+        return Err(FeError::Singular {
+            what: "dynamic stiffness",
+            index: i,
+            hint: "the modal dynamic stiffness is singular at this frequency (undamped resonance)",
+        });
+    }
+    Ok(x)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -214,6 +295,38 @@ mod tests {
         eprintln!("w = 0: LU vs Cholesky {:.1e} relative, bound {:.1e}", d0 / scale, 100.0 * f64::EPSILON * cond0);
         // LU and Cholesky of the same SPD matrix, both backward stable: eps cond(K) apart
         assert!(d0 <= 100.0 * f64::EPSILON * cond0 * scale);
+    }
+
+    #[test]
+    fn damped_harmonic_response_matches_the_dense_solve_with_the_damping_matrix() {
+        use crate::analysis::{Damping, structural_damping};
+        let model = rotor(12, true);
+        let lin = model.assemble().unwrap().at_speed(1500.0, false);
+        let n = lin.n_dof();
+        let f: Vec<c64> = (0..n).map(|i| c64::new((0.7 * i as f64).cos(), (0.2 * i as f64).sin())).collect();
+        for damping in [Damping::Modal { ratio: 0.02 }, Damping::Rayleigh { alpha: 15.0, beta: 3e-6 }, Damping::None] {
+            let cs = structural_damping(&lin.m, &lin.k, &damping).unwrap();
+            for w in [0.0, 900.0, 4000.0] {
+                let x = harmonic_response_damped(&lin, &damping, w, &f).unwrap();
+                // the dense solve of [K - w^2 M + i w (C + C_s)] x = f, C_s the dense
+                // damping matrix (modal: over all n modes)
+                let mut z = dense_z(&lin.m, &lin.c, &lin.k, w);
+                for i in 0..n {
+                    for j in 0..n {
+                        z[(i, j)] += c64::new(0.0, w * cs[(i, j)]);
+                    }
+                }
+                let lu = z.partial_piv_lu();
+                let mut xd = Mat::<c64>::from_fn(n, 1, |i, _| f[i]);
+                lu.solve_in_place(xd.as_mut());
+                let cond = norm1(&z) * norm1(&lu.inverse());
+                let xn: f64 = (0..n).map(|i| xd[(i, 0)].norm()).fold(0.0, f64::max);
+                let err = (0..n).map(|i| (x[i] - xd[(i, 0)]).norm()).fold(0.0, f64::max) / xn;
+                // the full modal basis (65 DOFs) or the sparse solve: exact methods, apart by
+                // eps cond(Z) and the eigen-solver's round-off (~1e-13 relative)
+                assert!(err <= 1e-10 + 100.0 * f64::EPSILON * cond, "{damping:?}, w = {w}: {err:e}, cond {cond:e}");
+            }
+        }
     }
 
     #[test]
