@@ -74,6 +74,17 @@ pub enum NewmarkError {
         /// Which quantity (`"f_nl"`, `"jacobian"`, `"force"`, `"x"`, ...).
         quantity: &'static str,
     },
+    /// A transformation is too ill-conditioned for the precision required (the modal
+    /// form of [`crate::ModalIntegrator`]); the caller may use the dense step map instead.
+    #[error("{what} is ill-conditioned: {value:e} above the limit {limit:e}")]
+    IllConditioned {
+        /// What was measured.
+        what: &'static str,
+        /// The measured value (a condition number or a relative difference).
+        value: f64,
+        /// The largest value accepted.
+        limit: f64,
+    },
     /// The nonlinearity reported an error.
     #[error("nonlinearity failed at t = {time} s: {source}")]
     Nonlinearity {

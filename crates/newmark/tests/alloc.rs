@@ -6,7 +6,10 @@
 
 mod common;
 use common::*;
-use newmark::{BoxError, DenseIntegrator, Integrator, NewmarkParams, NewtonOptions, Nonlinearity, Selection};
+use newmark::{
+    BoxError, DenseIntegrator, Integrator, ModalIntegrator, NewmarkParams, NewtonOptions, Nonlinearity, Output,
+    Selection,
+};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::ops::ControlFlow;
@@ -153,6 +156,49 @@ fn stepping_does_not_allocate() {
         .unwrap();
     WATCH.with(|w| w.set(false));
     assert_eq!(ALLOCS.load(Ordering::SeqCst), 0, "allocations during dense stepping");
+    assert_eq!(stats.steps, 200);
+    assert!(checksum.is_finite() && stats.max_iterations >= 1);
+
+    // the modal integrator on the same system (average acceleration), reading two
+    // coordinates through an output map at every recorded step
+    let rows: Vec<Vec<(usize, f64)>> = (0..20).map(|i| vec![(15 * i, 1.0), (15 * i + 7, -1.0)]).collect();
+    let mut mint = ModalIntegrator::new(
+        dense(&m).as_ref(),
+        dense(&c).as_ref(),
+        dense(&k).as_ref(),
+        loads.as_ref(),
+        Selection::new(n, rows).unwrap(),
+        1e-5,
+        NewmarkParams::average_acceleration(),
+        NewtonOptions::default(),
+    )
+    .unwrap();
+    let map = mint.output_map(&[Output::Displacement(0), Output::Acceleration(5)]).unwrap();
+    let mut out = [0.0; 2];
+    let mut st = mint.initial_state(&vec![0.0; n], &vec![0.0; n], 0.0, &[0.0, 0.0], &mut Contacts).unwrap();
+    WATCH.with(|w| w.set(true));
+    for s in 0..200 {
+        u[0] = 300.0 * (1e3 * s as f64 * 1e-5).sin();
+        mint.step(&mut st, &u, &mut Contacts).unwrap();
+        map.eval(&st, &mut out);
+        checksum += out[0] + out[1];
+    }
+    let stats = mint
+        .run(
+            &mut st,
+            200,
+            10,
+            |t, u| u[1] = 200.0 * (2e3 * t).cos(),
+            &mut Contacts,
+            |s| {
+                map.eval(s, &mut out);
+                checksum += out[0];
+                ControlFlow::Continue(())
+            },
+        )
+        .unwrap();
+    WATCH.with(|w| w.set(false));
+    assert_eq!(ALLOCS.load(Ordering::SeqCst), 0, "allocations during modal stepping");
     assert_eq!(stats.steps, 200);
     assert!(checksum.is_finite() && stats.max_iterations >= 1);
 }

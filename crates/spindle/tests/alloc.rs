@@ -1,5 +1,5 @@
 //! A whole `Simulation::step` of the paper's outer-race case, on the reduced-order model
-//! and on the full one (540 DOFs, four Jones
+//! (modal recurrence and dense step map) and on the full one (540 DOFs, four Jones
 //! bearings with centrifugal and gyroscopic terms, a raceway defect, the unbalance, the
 //! recorded columns) allocates nothing: a counting global allocator (the only test in
 //! this binary) watches 300 steps after a few warm-up ones. The output table is
@@ -42,16 +42,19 @@ static GLOBAL: Counting = Counting;
 
 #[test]
 fn a_simulation_step_does_not_allocate() {
-    // the reduced-order model (the default) and the full model
-    for full in [false, true] {
+    // the reduced-order model (the default: the modal recurrence; and the dense step
+    // map) and the full model
+    for (full, dense_step) in [(false, false), (false, true), (true, false)] {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/cases/outer-1mm.toml");
         let case = CaseSpec::load(&path).unwrap();
         // 400 steps of 10 us. The case starts ball 0 at the defect's leading edge (both at
         // azimuth 0); the cage turns at about 43 rad/s, so the ball takes about 0.6 ms (60
         // steps) to cross the 1 mm defect (0.027 rad of the outer race): the watched steps
         // include steps with a ball in the defect and steps without.
-        let opts = RunOptions { duration: Some(400e-5), full, ..Default::default() };
+        let opts = RunOptions { duration: Some(400e-5), full, dense_step, ..Default::default() };
         let mut sim = Simulation::new(&case, &path, &Catalogue::builtin(), &opts).unwrap();
+        let step = sim.summary().reduced_basis.as_ref().map(|b| b.step);
+        assert_eq!(step, (!full).then_some(if dense_step { "step map" } else { "modal" }));
         for _ in 0..20 {
             sim.step().unwrap();
         }
@@ -62,7 +65,11 @@ fn a_simulation_step_does_not_allocate() {
             iterations += sim.step().unwrap().iterations;
         }
         WATCH.with(|w| w.set(false));
-        assert!(iterations >= 300, "full = {full}: Newton ran: {iterations} iterations");
-        assert_eq!(ALLOCS.load(Ordering::SeqCst), 0, "full = {full}: allocations during 300 steps");
+        assert!(iterations >= 300, "full = {full}, dense_step = {dense_step}: Newton ran: {iterations} iterations");
+        assert_eq!(
+            ALLOCS.load(Ordering::SeqCst),
+            0,
+            "full = {full}, dense_step = {dense_step}: allocations during 300 steps"
+        );
     }
 }

@@ -150,3 +150,37 @@ fn reduced_model_converges_with_the_number_of_modes() {
     let e = errors(&red, &full);
     assert!(e.acc_rms < 0.005 && e.kyy < 2.5e-3, "{e:?}");
 }
+
+/// The reduced model's two steppers, the modal (diagonalised) recurrence (the default)
+/// and the dense step map, on the outer-race case over 20 ms: the same recurrence in
+/// other coordinates, so the columns agree to the round-off the modal coordinates carry,
+/// each step's amplified by the condition number of the eigenvectors and accumulating at
+/// most linearly: `10 kappa eps N` of each quantity's largest value over the probe's
+/// directions (measured: 2e-11 of the displacement, 2e-9 of the acceleration, against a
+/// bound of 5e-8), while any error of the
+/// modal matrices would show at the level of the response itself.
+#[test]
+fn modal_recurrence_matches_the_dense_step_map() {
+    let dur = 0.02;
+    let path = data("cases/outer-1mm.toml");
+    let case = CaseSpec::load(&path).unwrap();
+    let go = |dense_step: bool| {
+        let opts = RunOptions { duration: Some(dur), dense_step, ..Default::default() };
+        run_case(&case, &path, &Catalogue::builtin(), opts).unwrap()
+    };
+    let (modal, dense) = (go(false), go(true));
+    let b = modal.summary.reduced_basis.clone().unwrap();
+    assert_eq!((b.step, dense.summary.reduced_basis.clone().unwrap().step), ("modal", "step map"));
+    let kappa = b.modal_condition.unwrap();
+    let bound = 10.0 * kappa * f64::EPSILON * modal.summary.steps as f64;
+    for q in ["disp", "vel", "acc", "kyy"] {
+        let names: Vec<&String> = modal.columns.iter().filter(|c| c.ends_with(q)).collect();
+        let col = |r: &Response, c: &str| r.column(c).unwrap();
+        let scale = names.iter().flat_map(|c| col(&dense, c)).fold(0.0f64, |m, v| m.max(v.abs()));
+        let diff = (names.iter())
+            .flat_map(|c| col(&dense, c).into_iter().zip(col(&modal, c)).map(|(a, b)| (a - b).abs()))
+            .fold(0.0f64, f64::max);
+        eprintln!("{q}: {:.1e} of {scale:.2e} (bound {bound:.1e}, condition {kappa:.1e})", diff / scale);
+        assert!(diff <= bound * scale, "{q}: {diff:e} of {scale:e}");
+    }
+}

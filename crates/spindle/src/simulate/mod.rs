@@ -19,15 +19,17 @@
 //! signal.
 //!
 //! Integration: by default on a Craig-Bampton reduced model of the linear structure
-//! whose boundary is the bearing, load and output DOFs ([`reduced`]), integrated by the
-//! dense Newmark integrator; with [`RunOptions::full`] on the full FE model by the sparse
-//! one. Both solve the bearing forces by the same exact condensed Newton; the static
+//! whose boundary is the bearing, load and output DOFs ([`reduced`]), integrated by its
+//! diagonalised Newmark recurrence (or the dense step map); with [`RunOptions::full`] on
+//! the full FE model by the sparse integrator. Both solve the bearing forces by the same exact condensed Newton; the static
 //! state and the start state are computed on the full model in both cases.
 
 use std::path::Path;
 use std::time::Instant;
 
-use newmark::{DenseIntegrator, Integrator};
+use std::cell::OnceCell;
+
+use newmark::{DenseIntegrator, Integrator, ModalIntegrator, ModalState, Output, OutputMap, State};
 
 use crate::catalogue::Catalogue;
 use crate::error::{Context, Result};
@@ -78,22 +80,96 @@ pub struct RunOptions {
     /// Number of fixed-interface modes of the reduced model, instead of the cutoff rule
     /// ([`reduced::cutoff_hz`]); for convergence studies. Ignored with `full`.
     pub reduced_modes: Option<usize>,
+    /// Step the reduced model with the dense step map instead of the diagonalised
+    /// (modal) recurrence, the default ([`newmark::ModalIntegrator`]); the same step in
+    /// exact arithmetic, for comparisons. Ignored with `full`.
+    pub dense_step: bool,
 }
 
-/// The integrator of a run.
+/// The integrator of a run and its state.
 enum Engine {
     /// The full model, sparse.
-    Full(Box<Integrator>),
-    /// The reduced-order model, dense.
-    Reduced(Box<DenseIntegrator>),
+    Full(Box<Integrator>, State),
+    /// The reduced-order model, dense step map.
+    Reduced(Box<DenseIntegrator>, State),
+    /// The reduced-order model, diagonalised.
+    Modal(Box<ModalRun>),
+}
+
+/// The modal integrator with its state, the rows of the recorded coordinates, and the
+/// physical state of the reduced coordinates, computed when asked for.
+struct ModalRun {
+    integ: ModalIntegrator,
+    state: ModalState,
+    outputs: OutputMap,
+    values: Vec<f64>,
+    physical: OnceCell<State>,
 }
 
 impl Engine {
     fn dt(&self) -> f64 {
         match self {
-            Engine::Full(i) => i.dt(),
-            Engine::Reduced(i) => i.dt(),
+            Engine::Full(i, _) => i.dt(),
+            Engine::Reduced(i, _) => i.dt(),
+            Engine::Modal(r) => r.integ.dt(),
         }
+    }
+
+    /// The nonlinear DOFs' Jacobian of the current state.
+    fn jac(&self) -> &[f64] {
+        match self {
+            Engine::Full(_, s) | Engine::Reduced(_, s) => &s.jac,
+            Engine::Modal(r) => &r.state.jac,
+        }
+    }
+
+    /// The time of the current state (s).
+    fn t(&self) -> f64 {
+        match self {
+            Engine::Full(_, s) | Engine::Reduced(_, s) => s.t,
+            Engine::Modal(r) => r.state.t,
+        }
+    }
+}
+
+/// An integrator before its initial state (which needs the bearing nonlinearity).
+enum Pending {
+    Full(Box<Integrator>),
+    Reduced(reduced::ReducedIntegrator),
+}
+
+impl Pending {
+    /// The engine started at `(x0, v0, load amplitudes or force u0)`; `taps` are the
+    /// recorded coordinates (read through an output map by the modal integrator).
+    fn start(
+        self,
+        (x0, v0, u0): (&[f64], &[f64], &[f64]),
+        taps: &[(usize, Quantity)],
+        nl: &mut BearingForces,
+    ) -> Result<Engine> {
+        Ok(match self {
+            Pending::Full(i) => {
+                let st = i.initial_state(x0, v0, 0.0, u0, nl)?;
+                Engine::Full(i, st)
+            }
+            Pending::Reduced(reduced::ReducedIntegrator::Dense(i)) => {
+                let st = i.initial_state(x0, v0, 0.0, u0, nl)?;
+                Engine::Reduced(i, st)
+            }
+            Pending::Reduced(reduced::ReducedIntegrator::Modal(integ)) => {
+                let state = integ.initial_state(x0, v0, 0.0, u0, nl)?;
+                let outs: Vec<Output> = (taps.iter())
+                    .map(|&(i, q)| match q {
+                        Quantity::Displacement => Output::Displacement(i),
+                        Quantity::Velocity => Output::Velocity(i),
+                        Quantity::Acceleration => Output::Acceleration(i),
+                    })
+                    .collect();
+                let outputs = integ.output_map(&outs)?;
+                let values = vec![0.0; outs.len()];
+                Engine::Modal(Box::new(ModalRun { integ: *integ, state, outputs, values, physical: OnceCell::new() }))
+            }
+        })
     }
 }
 
@@ -116,7 +192,6 @@ pub struct UnbalanceLoad {
 /// [`Simulation::run`] runs it to the end and collects the outputs.
 pub struct Simulation {
     engine: Engine,
-    state: newmark::State,
     nl: BearingForces,
     f_pre: Vec<f64>,
     unbalance: Vec<UnbalanceLoad>,
@@ -190,11 +265,11 @@ impl Simulation {
         let n = sys.n_dof();
         let cage_phase = case.cage_phase_deg.to_radians();
         // the engine and its start: the full state, or its reduced coordinates
-        let (engine, q0, qv0, f0) = if opts.full {
+        let (pending, q0, qv0, f0) = if opts.full {
             let integ = prepare::integrator(&sys, &structure, grid.dt, case.hht_alpha)?;
             let mut f0 = vec![0.0; n];
             fill_force(&f_pre, &unbalance, s_dir, w_abs, 0.0, &mut f0);
-            (Engine::Full(Box::new(integ)), x0, v0, f0)
+            (Pending::Full(Box::new(integ)), x0, v0, f0)
         } else {
             let outputs: Vec<usize> = taps.iter().map(|t| t.0).collect();
             let boundary = reduced::boundary(&sys, &unbalance, &outputs, &f_pre);
@@ -206,7 +281,7 @@ impl Simulation {
                 &unbalance,
                 (grid.dt, case.decimation),
                 case.hht_alpha,
-                opts.reduced_modes,
+                (opts.reduced_modes, opts.dense_step),
             )?;
             for t in &mut taps {
                 // the outputs are boundary DOFs (reduced::boundary), hence coordinates
@@ -219,19 +294,15 @@ impl Simulation {
             let mut u0 = vec![0.0; rm.integ.n_loads()];
             reduced::fill_amplitudes(&unbalance, s_dir, w_abs, 0.0, &mut u0);
             summary.reduced_basis = Some(rm.info);
-            (Engine::Reduced(Box::new(rm.integ)), q0, qv0, u0)
+            (Pending::Reduced(rm.integ), q0, qv0, u0)
         };
         let mut nl = BearingForces::new(sys, omega, cage_phase, defects);
         if let Some(slip) = &case.slip {
             nl.set_slip(slip, cage_phase, grid.nsteps as f64 * grid.dt);
         }
-        let state = match &engine {
-            Engine::Full(i) => i.initial_state(&q0, &qv0, 0.0, &f0, &mut nl)?,
-            Engine::Reduced(i) => i.initial_state(&q0, &qv0, 0.0, &f0, &mut nl)?,
-        };
+        let engine = pending.start((&q0, &qv0, &f0), &taps, &mut nl)?;
         Ok(Simulation {
             engine,
-            state,
             nl,
             f_pre,
             unbalance,
@@ -256,6 +327,11 @@ impl Simulation {
         })
     }
 
+    /// The summary of the prepared run (its counters are filled in by [`Simulation::run`]).
+    pub fn summary(&self) -> &Summary {
+        &self.summary
+    }
+
     /// Warnings about the inputs (also in the summary).
     pub fn warnings(&self) -> &[String] {
         &self.summary.warnings
@@ -268,8 +344,14 @@ impl Simulation {
 
     /// The current state: of the full model's DOFs with [`RunOptions::full`], else of the
     /// reduced coordinates (the boundary DOFs first, see [`reduced`]).
+    ///
+    /// With the modal recurrence (the default) the state is reconstructed from the modal
+    /// coordinates on the first call after a step (`O(r^2)`, allocates).
     pub fn state(&self) -> &newmark::State {
-        &self.state
+        match &self.engine {
+            Engine::Full(_, s) | Engine::Reduced(_, s) => s,
+            Engine::Modal(r) => r.physical.get_or_init(|| r.integ.physical_state(&r.state)),
+        }
     }
 
     /// Advances one step (recording every `decimation`-th); allocation-free apart from
@@ -278,13 +360,18 @@ impl Simulation {
         let t1 = (self.done + 1) as f64 * self.engine.dt();
         let (unb, s_dir, w_abs) = (&self.unbalance, self.s_dir, self.w_abs);
         let info = match &mut self.engine {
-            Engine::Full(integ) => {
+            Engine::Full(integ, state) => {
                 fill_force(&self.f_pre, unb, s_dir, w_abs, t1, &mut self.fbuf);
-                integ.step(&mut self.state, &self.fbuf, &mut self.nl)
+                integ.step(state, &self.fbuf, &mut self.nl)
             }
-            Engine::Reduced(integ) => {
+            Engine::Reduced(integ, state) => {
                 reduced::fill_amplitudes(unb, s_dir, w_abs, t1, &mut self.fbuf);
-                integ.step(&mut self.state, &self.fbuf, &mut self.nl)
+                integ.step(state, &self.fbuf, &mut self.nl)
+            }
+            Engine::Modal(r) => {
+                reduced::fill_amplitudes(unb, s_dir, w_abs, t1, &mut self.fbuf);
+                r.physical.take();
+                r.integ.step(&mut r.state, &self.fbuf, &mut self.nl)
             }
         };
         let info = match info {
@@ -307,18 +394,26 @@ impl Simulation {
     }
 
     fn record(&mut self) {
-        let st = &self.state;
-        self.data.push(st.t);
-        for &(i, q) in &self.taps {
-            self.data.push(match q {
-                Quantity::Displacement => st.x[i],
-                Quantity::Velocity => st.v[i],
-                Quantity::Acceleration => st.a[i],
-            });
+        self.data.push(self.engine.t());
+        match &mut self.engine {
+            Engine::Full(_, st) | Engine::Reduced(_, st) => {
+                for &(i, q) in &self.taps {
+                    self.data.push(match q {
+                        Quantity::Displacement => st.x[i],
+                        Quantity::Velocity => st.v[i],
+                        Quantity::Acceleration => st.a[i],
+                    });
+                }
+            }
+            Engine::Modal(r) => {
+                r.outputs.eval(&r.state, &mut r.values);
+                self.data.extend_from_slice(&r.values);
+            }
         }
+        let jac = self.engine.jac();
         for &b in &self.hist {
             let k = 5 * b + 1;
-            self.data.push(st.jac[k + k * self.m_dim]);
+            self.data.push(jac[k + k * self.m_dim]);
         }
         if self.contact_loads {
             for b in 0..self.m_dim / 5 {

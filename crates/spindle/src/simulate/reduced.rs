@@ -1,6 +1,7 @@
 //! The reduced-order time integration (the default): a Craig-Bampton model of the linear
-//! structure with the bearing, load and output DOFs as boundary, integrated by the dense
-//! Newmark integrator with the same exact condensed Newton on the bearing DOFs.
+//! structure with the bearing, load and output DOFs as boundary, integrated by the
+//! diagonalised average-acceleration recurrence ([`ModalIntegrator`]) or the dense step
+//! map ([`DenseIntegrator`]), with the same exact condensed Newton on the bearing DOFs.
 //!
 //! * Boundary: all 5 DOFs of the shaft node and of the outer-ring node of every bearing,
 //!   the unbalance DOFs, the output DOFs, and every DOF the preload springs load. The
@@ -36,11 +37,20 @@
 //! * Loads: three patterns per run (the preload springs, and each unbalance's y and z
 //!   components, unit vectors on their boundary coordinates), so that a step needs no
 //!   product with the load.
+//! * Step: the model is linear and time-invariant at the run's speed, so the
+//!   average-acceleration step is diagonalised once ([`ModalIntegrator`]: the real
+//!   eigen-decomposition of the `2r x 2r` step map); a step is then `O(r m)`, the free
+//!   update `O(r)`, the products with the `m` bearing forces and for the `m` bearing
+//!   DOFs `2r x m` each, and the recorded coordinates are read through rows of their own.
+//!   The same recurrence as the dense step map in exact arithmetic; its round-off is
+//!   amplified by the eigenvectors' condition number (about 1e4 on the paper's cases,
+//!   reported as `modal_condition`). HHT-alpha, [`super::RunOptions::dense_step`] or a
+//!   condition number above [`newmark::MAX_CONDITION`] keep the dense step map.
 
 use faer::Mat;
 use fe_core::reduction::CraigBampton;
 
-use newmark::{DenseIntegrator, NewtonOptions};
+use newmark::{DenseIntegrator, ModalIntegrator, NewmarkError, NewtonOptions};
 use serde::Serialize;
 
 use super::UnbalanceLoad;
@@ -69,6 +79,14 @@ pub struct ReducedBasis {
     pub cutoff_hz: Option<f64>,
     /// Frequency of the highest fixed-interface mode kept (Hz), `None` if none.
     pub highest_mode_hz: Option<f64>,
+    /// How the reduced model's linear step is taken: `"modal"` (the diagonalised
+    /// recurrence, [`ModalIntegrator`]) or `"step map"` (the dense step map,
+    /// [`DenseIntegrator`]: with HHT-alpha, when asked, or when the eigenvectors are
+    /// ill-conditioned).
+    pub step: &'static str,
+    /// Estimated condition number of the modal form's eigenvector matrix (`None` if it
+    /// was not computed).
+    pub modal_condition: Option<f64>,
 }
 
 /// The cutoff (Hz) of the fixed-interface modes at time step `dt` (s) with output
@@ -86,10 +104,28 @@ pub fn cutoff_hz(dt: f64, decimation: usize) -> f64 {
 /// coordinates the dense step costs more than the sparse one.
 pub const MAX_MODES: usize = 400;
 
-/// The reduced model of a run: the dense integrator, the reduction, and the load
-/// patterns' layout (`1 + 2 * unbalances` amplitudes).
+/// The integrator of the reduced model.
+pub(super) enum ReducedIntegrator {
+    /// The diagonalised average-acceleration recurrence (the default).
+    Modal(Box<ModalIntegrator>),
+    /// The dense step map.
+    Dense(Box<DenseIntegrator>),
+}
+
+impl ReducedIntegrator {
+    /// Number of load amplitudes.
+    pub fn n_loads(&self) -> usize {
+        match self {
+            ReducedIntegrator::Modal(i) => i.n_loads(),
+            ReducedIntegrator::Dense(i) => i.n_loads(),
+        }
+    }
+}
+
+/// The reduced model of a run: its integrator, the reduction, and the load patterns'
+/// layout (`1 + 2 * unbalances` amplitudes).
 pub(super) struct ReducedModel {
-    pub integ: DenseIntegrator,
+    pub integ: ReducedIntegrator,
     pub cb: CraigBampton,
     pub info: ReducedBasis,
 }
@@ -134,7 +170,7 @@ pub(super) fn build(
     unbalance: &[UnbalanceLoad],
     (dt, decimation): (f64, usize),
     hht_alpha: Option<f64>,
-    modes: Option<usize>,
+    (modes, dense_step): (Option<usize>, bool),
 ) -> Result<ReducedModel> {
     let lin = &st.lin;
     let cutoff = cutoff_hz(dt, decimation);
@@ -161,16 +197,26 @@ pub(super) fn build(
         loads[(coord(u.dof_y), 1 + 2 * k)] = 1.0;
         loads[(coord(u.dof_z), 2 + 2 * k)] = 1.0;
     }
-    let integ = DenseIntegrator::new(
-        cb.mass.as_ref(),
-        c.as_ref(),
-        cb.stiffness.as_ref(),
-        loads.as_ref(),
-        sel,
-        dt,
-        scheme(hht_alpha),
-        NewtonOptions::default(),
-    )?;
+    let (m, k) = (cb.mass.as_ref(), cb.stiffness.as_ref());
+    let (params, opts) = (scheme(hht_alpha), NewtonOptions::default());
+    let modal = if dense_step || params.alpha != 0.0 {
+        None
+    } else {
+        match ModalIntegrator::new(m, c.as_ref(), k, loads.as_ref(), sel.clone(), dt, params, opts) {
+            Ok(i) => Some(i),
+            // a nearly defective step map: the dense step map is as exact and well-conditioned
+            Err(NewmarkError::IllConditioned { .. }) => None,
+            Err(e) => return Err(e.into()),
+        }
+    };
+    let modal_condition = modal.as_ref().map(|i| i.condition());
+    let integ = match modal {
+        Some(i) => ReducedIntegrator::Modal(Box::new(i)),
+        None => {
+            let i = DenseIntegrator::new(m, c.as_ref(), k, loads.as_ref(), sel, dt, params, opts)?;
+            ReducedIntegrator::Dense(Box::new(i))
+        }
+    };
     let f = cb.interior_frequencies_hz();
     let info = ReducedBasis {
         boundary_dofs: cb.n_boundary(),
@@ -179,6 +225,8 @@ pub(super) fn build(
         coordinates: r,
         cutoff_hz: (modes.is_none() && cutoff.is_finite()).then_some(cutoff),
         highest_mode_hz: f.last().copied(),
+        step: if matches!(integ, ReducedIntegrator::Modal(_)) { "modal" } else { "step map" },
+        modal_condition,
     };
     Ok(ReducedModel { integ, cb, info })
 }
