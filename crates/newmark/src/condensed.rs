@@ -11,6 +11,24 @@ const MAX_BACKTRACKS: usize = 10;
 /// `||r(y + lambda dy)|| <= (1 - C lambda) ||r(y)||`.
 const ARMIJO: f64 = 1e-4;
 
+/// Number of past steps whose departures of the force from its linearisation the
+/// predictor extrapolates (by the polynomial through them). Measured on the paper's
+/// cases over 50 ms (Newton iterations per step; healthy, outer-race, inner-race):
+/// none 1.21 / 1.97 / 1.99, one 1.00 / 1.59 / 1.76, two 1.00 / 1.23 / 1.29, three
+/// 1.00 / 1.10 / 1.15, four 1.00 / 1.08 / 1.11 (kept at three: each order amplifies the
+/// round-off and the kinks of the force, where a ball enters a defect, more).
+pub(crate) const EXTRAPOLATION_ORDER: usize = 3;
+
+/// `(-1)^j C(k, j + 1)`: the weight of the `j`-th newest of `k` equally spaced values in
+/// their polynomial extrapolation one step ahead.
+fn extrapolation_weight(k: usize, j: usize) -> f64 {
+    let mut c = 1.0;
+    for i in 0..j + 1 {
+        c = c * (k - i) as f64 / (i + 1) as f64;
+    }
+    if j % 2 == 0 { c } else { -c }
+}
+
 fn first_non_finite(x: &[f64]) -> bool {
     x.iter().any(|v| !v.is_finite())
 }
@@ -37,6 +55,18 @@ pub(crate) struct Condensed {
     dy: Vec<f64>,
     g: Vec<f64>,
     piv: Vec<usize>,
+    /// The previous call's inputs `(y_{n-1}, f_{n-1}, J_{n-1})`, and whether it succeeded
+    /// (then `y`, `f` are its outputs), for the predictor's extrapolation.
+    hist_y: Vec<f64>,
+    hist_f: Vec<f64>,
+    hist_jac: Vec<f64>,
+    hist_ok: bool,
+    /// The extrapolated departure of the force from its linearisation.
+    e: Vec<f64>,
+    /// The last departures, newest first (`EXTRAPOLATION_ORDER` blocks of m), and how
+    /// many are valid.
+    departures: Vec<f64>,
+    n_departures: usize,
 }
 
 impl Condensed {
@@ -59,6 +89,13 @@ impl Condensed {
             dy: vec![0.0; m],
             g: vec![0.0; mm],
             piv: vec![0; m],
+            hist_y: vec![0.0; m],
+            hist_f: vec![0.0; m],
+            hist_jac: vec![0.0; mm],
+            hist_ok: false,
+            e: vec![0.0; m],
+            departures: vec![0.0; EXTRAPOLATION_ORDER * m],
+            n_departures: 0,
         }
     }
 
@@ -113,9 +150,16 @@ impl Condensed {
         let s = self.s;
         let thresh = opts.tol * norm2(&self.y0) + opts.abs_tol;
 
-        // predictor: one Newton step from (y_n, f_n, J_n) of the previous step
+        // predictor: one Newton step from (y_n, f_n, J_n) of the previous step, on the
+        // force linearised there plus the departure from its linearisation that the last
+        // step showed, e = f_n - f_{n-1} - J_{n-1} (y_n - y_{n-1}) (the explicit time
+        // dependence and the curvature along the path, extrapolated at constant rate)
+        self.extrapolate(y_n, f_n, jac_n);
+        for i in 0..m {
+            self.f_try[i] = f_n[i] + self.e[i];
+        }
         self.y.copy_from_slice(y_n);
-        Self::residual(&self.s_mat, m, s, y_n, f_n, &self.y0, &mut self.r);
+        Self::residual(&self.s_mat, m, s, y_n, &self.f_try, &self.y0, &mut self.r);
         Self::newton_matrix(&self.s_mat, m, s, jac_n, &mut self.g);
         if let Err(pivot) = lu_in_place(&mut self.g, m, &mut self.piv) {
             return Err(NewmarkError::SingularJacobian { time: t1, iteration: 0, pivot });
@@ -173,6 +217,56 @@ impl Condensed {
             info.iterations += 1;
         }
         info.residual = rn;
+        self.hist_ok = true;
         Ok(())
+    }
+
+    /// Sets `e`, the extrapolated departure of the force from its linearisation, from the
+    /// previous calls (zero unless the last one succeeded and its outputs are this call's
+    /// inputs, i.e. the steps are consecutive), and records this call's inputs.
+    fn extrapolate(&mut self, y_n: &[f64], f_n: &[f64], jac_n: &[f64]) {
+        let m = self.m;
+        if self.hist_ok && self.y == y_n && self.f == f_n {
+            // the departure of this step: d_n = f_n - f_{n-1} - J_{n-1} (y_n - y_{n-1})
+            for i in 0..m {
+                self.dy[i] = y_n[i] - self.hist_y[i];
+                self.e[i] = f_n[i] - self.hist_f[i];
+            }
+            gemv(&self.hist_jac, m, m, -1.0, &self.dy, 1.0, &mut self.e);
+            self.departures.copy_within(0..(EXTRAPOLATION_ORDER - 1) * m, m);
+            self.departures[..m].copy_from_slice(&self.e);
+            self.n_departures = (self.n_departures + 1).min(EXTRAPOLATION_ORDER);
+            let k = self.n_departures;
+            self.e.iter_mut().for_each(|v| *v = 0.0);
+            for j in 0..k {
+                let w = extrapolation_weight(k, j);
+                for i in 0..m {
+                    self.e[i] += w * self.departures[j * m + i];
+                }
+            }
+        } else {
+            self.e.iter_mut().for_each(|v| *v = 0.0);
+            self.n_departures = 0;
+        }
+        self.hist_ok = false;
+        self.hist_y.copy_from_slice(y_n);
+        self.hist_f.copy_from_slice(f_n);
+        self.hist_jac.copy_from_slice(jac_n);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::extrapolation_weight;
+
+    #[test]
+    fn extrapolation_weights_are_exact_for_polynomials() {
+        // k points of a polynomial of degree k - 1 extrapolate it exactly one step ahead
+        for k in 1..=4 {
+            let p = |x: f64| (0..k).map(|d| (d as f64 + 0.5) * x.powi(d as i32)).sum::<f64>();
+            let ahead: f64 = (0..k).map(|j| extrapolation_weight(k, j) * p(-(j as f64))).sum();
+            assert!((ahead - p(1.0)).abs() < 1e-12 * p(1.0).abs(), "k = {k}: {ahead} against {}", p(1.0));
+        }
+        assert_eq!((0..3).map(|j| extrapolation_weight(3, j)).collect::<Vec<_>>(), [3.0, -3.0, 1.0]);
     }
 }
