@@ -26,7 +26,7 @@ fn extrapolation_weight(k: usize, j: usize) -> f64 {
     for i in 0..j + 1 {
         c = c * (k - i) as f64 / (i + 1) as f64;
     }
-    if j % 2 == 0 { c } else { -c }
+    if j.is_multiple_of(2) { c } else { -c }
 }
 
 fn first_non_finite(x: &[f64]) -> bool {
