@@ -252,8 +252,9 @@ impl Simulation {
         let st = sys.solve_static(omega)?;
         let mats = sys.fe.assemble()?;
         let lin_t = mats.at_speed(omega, model.spec.centrifugal_softening); // with bearing tangents
-        let warnings = prepare::warnings(&sys, &mats.at_speed(0.0, false), case, &grid, omega)?;
-        let (alpha, beta, fit) = prepare::rayleigh(&mut sys, omega)?;
+        let modes0 = prepare::low_modes(&sys, &mats.at_speed(0.0, false))?;
+        let warnings = prepare::warnings(&sys, &modes0, case, &grid, omega)?;
+        let (alpha, beta, fit) = prepare::rayleigh(&sys, &modes0)?;
         let structure = prepare::structure(&mut sys, &lin_t, omega, (alpha, beta))?;
         let f_pre = sys.static_load();
         let (x0, v0) = prepare::start_state(&st, &lin_t, (alpha, beta), &unbalance, s_dir, w_abs)?;

@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use bearing_jones::{Defect, Race};
-use fe_core::analysis::Damping;
+use fe_core::analysis::{Damping, RealModes};
 use fe_core::{Coupling5, Dof, LinearSystem};
 use newmark::{Integrator, NewmarkParams, NewtonOptions, Selection};
 
@@ -131,19 +131,25 @@ pub(super) fn bearing_index(sys: &SpindleSystem, name: &str, field: &str) -> Res
         .ok_or_else(|| input!("{field} = \"{name}\": no bearing of that name in the model"))
 }
 
+/// The lowest 12 undamped modes of the linearised spindle at the static state (`lin0`:
+/// bearings at their tangents, no gyroscopic term), computed once for the warnings and
+/// the Rayleigh fit.
+pub(super) fn low_modes(sys: &SpindleSystem, lin0: &LinearSystem) -> Result<RealModes> {
+    Ok(fe_core::analysis::natural_modes(&lin0.m, &lin0.k, 12.min(sys.n_dof()))?)
+}
+
 /// Warnings about the time step against the modes of interest (the lowest four distinct
 /// flexible modes of the linearised spindle, the lateral pairs that dominate the
 /// response), the output sampling rate, and the defect passages.
 pub(super) fn warnings(
     sys: &SpindleSystem,
-    lin0: &LinearSystem,
+    rm: &RealModes,
     case: &CaseSpec,
     grid: &TimeGrid,
     omega: f64,
 ) -> Result<Vec<String>> {
     let (dt, dt_f) = (grid.dt, grid.dt_field);
     let mut warnings = Vec::new();
-    let rm = fe_core::analysis::natural_modes(&lin0.m, &lin0.k, 12.min(sys.n_dof()))?;
     let mut modes: Vec<f64> = Vec::new();
     for f in rm.frequencies_hz.iter().copied().filter(|f| *f > 1.0) {
         if modes.last().is_none_or(|l| (f - l).abs() > 1e-3 * l) && modes.len() < 4 {
@@ -194,11 +200,13 @@ pub(super) type RayleighFit = (f64, f64, Option<(f64, f64)>);
 /// Rayleigh damping of the time simulation: the model's, or the one that gives a modal
 /// ratio exactly at the first two flexible modes; `(alpha 1/s, beta s, fit frequencies
 /// Hz)`.
-pub(super) fn rayleigh(sys: &mut SpindleSystem, omega: f64) -> Result<RayleighFit> {
+///
+/// `rm` are the [`low_modes`] (the modes of [`SpindleSystem::natural_modes`] at the
+/// run's speed: the same static state and matrices).
+pub(super) fn rayleigh(sys: &SpindleSystem, rm: &RealModes) -> Result<RayleighFit> {
     Ok(match sys.damping_model() {
         Damping::Rayleigh { alpha, beta } => (alpha, beta, None),
         Damping::Modal { ratio } => {
-            let rm = sys.natural_modes(omega, 12)?;
             // the first two distinct flexible modes (the lateral ones come in y/z pairs)
             let mut bend: Vec<f64> = Vec::new();
             for f in rm.frequencies_hz.iter().copied().filter(|f| *f > 1.0) {
