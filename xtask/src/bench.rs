@@ -158,6 +158,7 @@ fn run_inner(root: &Path, args: &[String]) -> Result<()> {
     let crit = |id: &str| criterion_median(root, id);
     let step_red = crit("simulate/outer_1mm_step_dt10us")?;
     let step_full = crit("simulate/outer_1mm_step_dt10us_full")?;
+    let step_map = crit("simulate/outer_1mm_step_dt10us_step_map")?;
     let lines = vec![
         Line {
             what: "outer-race case, 0.2 s, whole `spindle simulate` process (reduced)".into(),
@@ -172,10 +173,16 @@ fn run_inner(root: &Path, args: &[String]) -> Result<()> {
             note: format!("median of {runs} runs"),
         },
         Line {
-            what: "outer-race case, one step (reduced)".into(),
+            what: "outer-race case, one step (reduced, modal recurrence)".into(),
             target_s: 10e-6,
             measured_s: step_red,
             note: "criterion simulate/outer_1mm_step_dt10us".into(),
+        },
+        Line {
+            what: "outer-race case, one step (reduced, dense step map)".into(),
+            target_s: 10e-6,
+            measured_s: step_map,
+            note: "criterion simulate/outer_1mm_step_dt10us_step_map".into(),
         },
         Line {
             what: "outer-race case, one step (--full)".into(),
