@@ -1,7 +1,7 @@
 //! Criterion benchmarks of the spindle time simulation: one Newmark step of the paper's
 //! outer-race case (reference spindle, four Jones bearings, 1 mm outer-race defect on
 //! B1, 1000 rpm, dt = 10 us) on the reduced-order model (the default: its diagonalised
-//! recurrence; and with the dense step map, `RunOptions::dense_step`) and on the full
+//! recurrence; and with the dense step map, `ReducedStep::StepMap`) and on the full
 //! 540-DOF model, preparing a run (static preloaded equilibrium, reduction or
 //! factorisation, steady-state start), and 20 000 steps of a linear 200-DOF spindle
 //! (`fe_core::testing::spindle_like(39)` at 10 000 rpm with 2 % Rayleigh-like damping).
@@ -18,7 +18,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use fe_core::sparse::add;
 use newmark::{Integrator, NewmarkParams, NewtonOptions, NoNonlinearity, Selection};
 use spindle_dynamics::catalogue::Catalogue;
-use spindle_dynamics::simulate::{CaseSpec, RunOptions, Simulation};
+use spindle_dynamics::simulate::{CaseSpec, ReducedStep, RunOptions, Simulation};
 
 fn case_path() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/cases/outer-1mm.toml")
@@ -29,13 +29,13 @@ fn bench_step(c: &mut Criterion) {
     let case = CaseSpec::load(&path).expect("case file");
     let cat = Catalogue::builtin();
     let mut g = c.benchmark_group("simulate");
-    for (name, full, dense_step) in [
-        ("outer_1mm_step_dt10us", false, false),
-        ("outer_1mm_step_dt10us_step_map", false, true),
-        ("outer_1mm_step_dt10us_full", true, false),
+    for (name, full, reduced_step) in [
+        ("outer_1mm_step_dt10us", false, ReducedStep::Auto),
+        ("outer_1mm_step_dt10us_step_map", false, ReducedStep::StepMap),
+        ("outer_1mm_step_dt10us_full", true, ReducedStep::Auto),
     ] {
         // long enough that the benchmark never reaches the end of the run
-        let opts = RunOptions { duration: Some(100.0), full, dense_step, ..Default::default() };
+        let opts = RunOptions { duration: Some(100.0), full, reduced_step, ..Default::default() };
         let mut sim = Simulation::new(&case, &path, &cat, &opts).expect("prepare");
         g.bench_function(name, |b| b.iter(|| sim.step().expect("step")));
     }

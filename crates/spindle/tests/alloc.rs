@@ -13,7 +13,7 @@ use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use spindle_dynamics::catalogue::Catalogue;
-use spindle_dynamics::simulate::{CaseSpec, RunOptions, Simulation};
+use spindle_dynamics::simulate::{CaseSpec, ReducedStep, RunOptions, Simulation};
 
 struct Counting;
 static ALLOCS: AtomicUsize = AtomicUsize::new(0);
@@ -44,17 +44,19 @@ static GLOBAL: Counting = Counting;
 fn a_simulation_step_does_not_allocate() {
     // the reduced-order model (the default: the modal recurrence; and the dense step
     // map) and the full model
-    for (full, dense_step) in [(false, false), (false, true), (true, false)] {
+    for (full, reduced_step) in [(false, ReducedStep::Modal), (false, ReducedStep::StepMap), (true, ReducedStep::Auto)]
+    {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/cases/outer-1mm.toml");
         let case = CaseSpec::load(&path).unwrap();
         // 400 steps of 10 us. The case starts ball 0 at the defect's leading edge (both at
         // azimuth 0); the cage turns at about 43 rad/s, so the ball takes about 0.6 ms (60
         // steps) to cross the 1 mm defect (0.027 rad of the outer race): the watched steps
         // include steps with a ball in the defect and steps without.
-        let opts = RunOptions { duration: Some(400e-5), full, dense_step, ..Default::default() };
+        let opts = RunOptions { duration: Some(400e-5), full, reduced_step, ..Default::default() };
         let mut sim = Simulation::new(&case, &path, &Catalogue::builtin(), &opts).unwrap();
         let step = sim.summary().reduced_basis.as_ref().map(|b| b.step);
-        assert_eq!(step, (!full).then_some(if dense_step { "step map" } else { "modal" }));
+        let expected = if reduced_step == ReducedStep::StepMap { "step map" } else { "modal" };
+        assert_eq!(step, (!full).then_some(expected));
         for _ in 0..20 {
             sim.step().unwrap();
         }
@@ -65,11 +67,7 @@ fn a_simulation_step_does_not_allocate() {
             iterations += sim.step().unwrap().iterations;
         }
         WATCH.with(|w| w.set(false));
-        assert!(iterations >= 300, "full = {full}, dense_step = {dense_step}: Newton ran: {iterations} iterations");
-        assert_eq!(
-            ALLOCS.load(Ordering::SeqCst),
-            0,
-            "full = {full}, dense_step = {dense_step}: allocations during 300 steps"
-        );
+        assert!(iterations >= 300, "full = {full}, {reduced_step:?}: Newton ran: {iterations} iterations");
+        assert_eq!(ALLOCS.load(Ordering::SeqCst), 0, "full = {full}, {reduced_step:?}: allocations during 300 steps");
     }
 }

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use diag::{EnvelopeKind, IdentifyOptions, Window};
 use spindle_dynamics::catalogue::Catalogue;
-use spindle_dynamics::simulate::{CaseSpec, Response, RunOptions, run_case};
+use spindle_dynamics::simulate::{CaseSpec, ReducedStep, Response, RunOptions, run_case};
 
 fn data(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data").join(rel)
@@ -164,11 +164,11 @@ fn modal_recurrence_matches_the_dense_step_map() {
     let dur = 0.02;
     let path = data("cases/outer-1mm.toml");
     let case = CaseSpec::load(&path).unwrap();
-    let go = |dense_step: bool| {
-        let opts = RunOptions { duration: Some(dur), dense_step, ..Default::default() };
+    let go = |reduced_step: ReducedStep| {
+        let opts = RunOptions { duration: Some(dur), reduced_step, ..Default::default() };
         run_case(&case, &path, &Catalogue::builtin(), opts).unwrap()
     };
-    let (modal, dense) = (go(false), go(true));
+    let (modal, dense) = (go(ReducedStep::Modal), go(ReducedStep::StepMap));
     let b = modal.summary.reduced_basis.clone().unwrap();
     assert_eq!((b.step, dense.summary.reduced_basis.clone().unwrap().step), ("modal", "step map"));
     let kappa = b.modal_condition.unwrap();

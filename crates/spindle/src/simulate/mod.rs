@@ -80,10 +80,24 @@ pub struct RunOptions {
     /// Number of fixed-interface modes of the reduced model, instead of the cutoff rule
     /// ([`reduced::cutoff_hz`]); for convergence studies. Ignored with `full`.
     pub reduced_modes: Option<usize>,
-    /// Step the reduced model with the dense step map instead of the diagonalised
-    /// (modal) recurrence, the default ([`newmark::ModalIntegrator`]); the same step in
-    /// exact arithmetic, for comparisons. Ignored with `full`.
-    pub dense_step: bool,
+    /// How the reduced model is stepped ([`ReducedStep`]; by default the diagonalised
+    /// recurrence when the run is long enough for it to pay). Ignored with `full`.
+    pub reduced_step: ReducedStep,
+}
+
+/// How the reduced model's linear step is taken: the two are the same step in exact
+/// arithmetic ([`reduced`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum ReducedStep {
+    /// The modal recurrence if the run has at least [`reduced::MODAL_MIN_STEPS_PER_COORDINATE`]
+    /// steps per reduced coordinate (its eigen-decomposition, `O((2r)^3)`, then costs
+    /// less than the dense step map's `O(r^2)` per step saves), else the step map.
+    #[default]
+    Auto,
+    /// The diagonalised recurrence ([`newmark::ModalIntegrator`]), whatever the length.
+    Modal,
+    /// The dense step map ([`newmark::DenseIntegrator`]).
+    StepMap,
 }
 
 /// The integrator of a run and its state.
@@ -282,7 +296,7 @@ impl Simulation {
                 &unbalance,
                 (grid.dt, case.decimation),
                 case.hht_alpha,
-                (opts.reduced_modes, opts.dense_step),
+                (opts.reduced_modes, opts.reduced_step, grid.nsteps),
             )?;
             for t in &mut taps {
                 // the outputs are boundary DOFs (reduced::boundary), hence coordinates

@@ -44,8 +44,10 @@
 //!   DOFs `2r x m` each, and the recorded coordinates are read through rows of their own.
 //!   The same recurrence as the dense step map in exact arithmetic; its round-off is
 //!   amplified by the eigenvectors' condition number (about 1e4 on the paper's cases,
-//!   reported as `modal_condition`). HHT-alpha, [`super::RunOptions::dense_step`] or a
-//!   condition number above [`newmark::MAX_CONDITION`] keep the dense step map.
+//!   reported as `modal_condition`). HHT-alpha, a run shorter than
+//!   [`MODAL_MIN_STEPS_PER_COORDINATE`] steps per coordinate (the eigen-decomposition
+//!   would cost more than it saves), [`super::RunOptions::reduced_step`] or a condition
+//!   number above [`newmark::MAX_CONDITION`] keep the dense step map.
 
 use faer::Mat;
 use fe_core::reduction::CraigBampton;
@@ -99,6 +101,13 @@ pub fn cutoff_hz(dt: f64, decimation: usize) -> f64 {
     let arg = std::f64::consts::PI / (2.0 * decimation as f64);
     CUTOFF_FACTOR * arg.tan() / (std::f64::consts::PI * dt)
 }
+
+/// Fewest steps per reduced coordinate for which [`super::ReducedStep::Auto`] takes the
+/// modal recurrence: 20. Its preparation (the eigen-decomposition of the `2r x 2r` step
+/// map, about 70 ms of CPU at r = 234) costs about as much as 20 r steps of the dense
+/// step map's `r x 2r` product save (about 16 us a step at r = 234), both measured on
+/// the outer-race case; both scale alike with r (`r^3` against `r^2` per step).
+pub const MODAL_MIN_STEPS_PER_COORDINATE: usize = 20;
 
 /// Upper bound on the fixed-interface modes kept by the cutoff rule: beyond a few hundred
 /// coordinates the dense step costs more than the sparse one.
@@ -170,7 +179,7 @@ pub(super) fn build(
     unbalance: &[UnbalanceLoad],
     (dt, decimation): (f64, usize),
     hht_alpha: Option<f64>,
-    (modes, dense_step): (Option<usize>, bool),
+    (modes, step, nsteps): (Option<usize>, super::ReducedStep, usize),
 ) -> Result<ReducedModel> {
     let lin = &st.lin;
     let cutoff = cutoff_hz(dt, decimation);
@@ -199,7 +208,13 @@ pub(super) fn build(
     }
     let (m, k) = (cb.mass.as_ref(), cb.stiffness.as_ref());
     let (params, opts) = (scheme(hht_alpha), NewtonOptions::default());
-    let modal = if dense_step || params.alpha != 0.0 {
+    let modal_pays = nsteps >= MODAL_MIN_STEPS_PER_COORDINATE * r;
+    let want_modal = match step {
+        super::ReducedStep::Auto => modal_pays,
+        super::ReducedStep::Modal => true,
+        super::ReducedStep::StepMap => false,
+    };
+    let modal = if !want_modal || params.alpha != 0.0 {
         None
     } else {
         match ModalIntegrator::new(m, c.as_ref(), k, loads.as_ref(), sel.clone(), dt, params, opts) {
