@@ -107,6 +107,26 @@ pub struct SpindleSystem {
     states: Vec<Option<BearingState>>,
     /// Coupling id of every spring of the model, in model order.
     spring_couplings: Vec<usize>,
+    /// The weight `M a_g` of the model's masses under its `gravity` (N, N m), zeros
+    /// without gravity.
+    gravity_load: Vec<f64>,
+}
+
+/// The consistent nodal weights `M a_g` of `gravity` (m/s^2, model axes): the mass
+/// matrix applied to the rigid translation field `a_g` on every node's `ux, uy, uz`.
+fn gravity_load(fe: &FeModel, gravity: Option<[f64; 3]>) -> Result<Vec<f64>> {
+    let n = fe.n_dof();
+    let Some(g) = gravity.filter(|g| g.iter().any(|v| *v != 0.0)) else { return Ok(vec![0.0; n]) };
+    let mut a = vec![0.0; n];
+    for node in 0..fe.n_nodes() {
+        for (dof, gk) in [(Dof::Ux, g[0]), (Dof::Uy, g[1]), (Dof::Uz, g[2])] {
+            if let Some(i) = fe.dof_index(node, dof) {
+                a[i] = gk;
+            }
+        }
+    }
+    let mats = fe.assemble()?;
+    Ok(fe_core::sparse::mul_vec(&mats.mass, &a))
 }
 
 /// Attachment points: the positions (m) of each beam that must be nodes, and the housing
@@ -350,7 +370,18 @@ impl SpindleSystem {
         let (bearings, states) = b.bearings(catalogue, &pre)?;
         let Builder { fe, meshes, first_node, .. } = b;
         let sleeves = pre.sleeves;
-        Ok(SpindleSystem { model: model.clone(), meshes, first_node, fe, bearings, sleeves, states, spring_couplings })
+        let gravity_load = gravity_load(&fe, model.spec.gravity)?;
+        Ok(SpindleSystem {
+            model: model.clone(),
+            meshes,
+            first_node,
+            fe,
+            bearings,
+            sleeves,
+            states,
+            spring_couplings,
+            gravity_load,
+        })
     }
 
     /// Sets the speed-dependent linear springs and bearings (`speed_table`,
@@ -443,8 +474,23 @@ impl SpindleSystem {
         self.model.omega_from_rpm(rpm)
     }
 
-    /// The static external load vector: the preload springs' forces.
+    /// The static external load vector: the preload springs' forces and the weight
+    /// under the model's `gravity`.
     pub fn static_load(&self) -> Vec<f64> {
+        let mut f = self.preload_load();
+        for (fi, g) in f.iter_mut().zip(&self.gravity_load) {
+            *fi += g;
+        }
+        f
+    }
+
+    /// The weight of the model's masses under its `gravity` (N, N m; zeros without).
+    pub fn gravity_load(&self) -> &[f64] {
+        &self.gravity_load
+    }
+
+    /// The preload springs' forces alone (N).
+    pub fn preload_load(&self) -> Vec<f64> {
         let mut f = vec![0.0; self.n_dof()];
         for s in &self.sleeves {
             if let Some(i) = self.fe.dof_index(s.node, Dof::Ux) {

@@ -41,9 +41,9 @@ pub struct StaticReport {
     pub state: StaticDeflection,
 }
 
-/// What loads the static state: the model format has no gravity or external loads.
-pub const LOADS: &str = "the preloads (rigid offsets and preload springs) and, for Jones bearings, the speed's \
-centrifugal and gyroscopic ball loads; model files carry no gravity or other external load";
+/// What loads the static state.
+pub const LOADS: &str = "the preloads (rigid offsets and preload springs), for Jones bearings the speed's \
+centrifugal and gyroscopic ball loads, and the weight of every mass under the model's `gravity` (if given)";
 
 /// Computes the static state.
 pub fn report(args: &Args) -> Result<StaticReport> {

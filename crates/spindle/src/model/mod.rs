@@ -528,6 +528,12 @@ pub struct ModelSpec {
     /// Structural damping.
     #[serde(default)]
     pub damping: Option<DampingSpec>,
+    /// Acceleration of gravity `[g_x, g_y, g_z]` (m/s^2) in the model's axes, e.g.
+    /// `[0, -9.81, 0]` for a horizontal spindle with +y up; default none. It loads every
+    /// mass of the model (`M a_g`, the consistent nodal weights) in the static state,
+    /// and so in the time response's start and its constant load.
+    #[serde(default)]
+    pub gravity: Option<[f64; 3]>,
     /// Materials by name.
     pub materials: BTreeMap<String, MaterialSpec>,
     /// Beams.

@@ -352,6 +352,11 @@ fn check_header(spec: &ModelSpec) -> Check {
     {
         return Err(format!("shear = {k} must be a named formula or a coefficient in (0, 1]"));
     }
+    if let Some(g) = spec.gravity
+        && !(g.iter().all(|v| v.is_finite()) && g.iter().map(|v| v * v).sum::<f64>().sqrt() <= 1000.0)
+    {
+        return Err(format!("gravity = {g:?} must be finite, of magnitude at most 1000 m/s^2"));
+    }
     Ok(())
 }
 

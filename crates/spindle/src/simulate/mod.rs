@@ -287,7 +287,9 @@ impl Simulation {
             (Pending::Full(Box::new(integ)), x0, v0, f0)
         } else {
             let outputs: Vec<usize> = taps.iter().map(|t| t.0).collect();
-            let boundary = reduced::boundary(&sys, &unbalance, &outputs, &f_pre);
+            // the preload springs' DOFs join the boundary, not every DOF the weight loads:
+            // gravity is projected like any interior load (reduced::build)
+            let boundary = reduced::boundary(&sys, &unbalance, &outputs, &sys.preload_load());
             let rm = reduced::build(
                 &sys,
                 &structure,

@@ -33,8 +33,11 @@
 //!   state, whose interior is exactly the constraint modes' response to the bearing and
 //!   preload forces on the boundary). The reduced model's own steady state differs from
 //!   the projected one by the truncation of the interior modes, a start transient of the
-//!   order of the reduction error.
-//! * Loads: three patterns per run (the preload springs, and each unbalance's y and z
+//!   order of the reduction error. A model with `gravity` loads the interior too: its
+//!   weight is projected (`T^T f`) like the preload, and the interior's static sag is
+//!   then carried by the modes, to the truncation of the interior modes' static
+//!   response (the boundary is not widened to every DOF the weight loads).
+//! * Loads: three patterns per run (the preload springs and the weight, and each unbalance's y and z
 //!   components, unit vectors on their boundary coordinates), so that a step needs no
 //!   product with the load.
 //! * Step: the model is linear and time-invariant at the run's speed, so the
