@@ -6,6 +6,8 @@ use anyhow::{Result, anyhow};
 use serde::Serialize;
 
 use super::common::{MAX_CAMPBELL_SPEEDS, check_rpm};
+use spindle_dynamics::catalogue::Catalogue;
+use spindle_dynamics::model::Model;
 use spindle_dynamics::system::SpindleSystem;
 
 /// Arguments of `spindle campbell`.
@@ -72,11 +74,16 @@ pub fn parse_speeds(s: &str) -> Result<Vec<f64>> {
 /// Computes the Campbell diagram.
 pub fn report(args: &Args) -> Result<CampbellReport> {
     let (spec, cat) = args.model.load()?;
+    report_model(args, &spec, &cat)
+}
+
+/// Computes the Campbell diagram of a loaded model (`args.model` names it in the report).
+pub fn report_model(args: &Args, spec: &Model, cat: &Catalogue) -> Result<CampbellReport> {
     let speeds = parse_speeds(&args.speeds)?;
     if args.modes == 0 {
         anyhow::bail!("--modes 0: ask for at least one mode");
     }
-    let mut sys = SpindleSystem::build(&spec, &cat, &[])?;
+    let mut sys = SpindleSystem::build(spec, cat, &[])?;
     sys.check_speed(*speeds.last().unwrap_or(&0.0), "--speeds TO")?;
     let mut r = CampbellReport {
         model: args.model.model.display().to_string(),

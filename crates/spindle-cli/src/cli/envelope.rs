@@ -216,8 +216,13 @@ fn curve(s: &diag::Spectrum, band: &Band) -> EnvelopeCurve {
 /// Computes the envelope analysis (and with a bearing, the diagnosis).
 pub fn report(args: &Args) -> anyhow::Result<EnvelopeReport> {
     let (sig, fs) = args.input.load()?;
+    report_signal(args, &sig, fs)
+}
+
+/// [`report`] on a signal already read (`args.input` is not used), sampled at `fs` (Hz).
+pub fn report_signal(args: &Args, sig: &diag::io::Signal, fs: f64) -> anyhow::Result<EnvelopeReport> {
     let user_band = args.band.as_deref().map(parse_band).transpose()?;
-    let (geometry, shaft_hz) = bearing_of(args, &sig)?;
+    let (geometry, shaft_hz) = bearing_of(args, sig)?;
     let prewhiten = !args.no_prewhiten;
     let n = sig.samples.len();
     let mut r = EnvelopeReport {

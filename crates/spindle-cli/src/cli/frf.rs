@@ -6,6 +6,8 @@ use anyhow::{Result, bail};
 use serde::Serialize;
 
 use super::common::{MAX_FRF_POINTS, parse_probe, speed_of};
+use spindle_dynamics::catalogue::Catalogue;
+use spindle_dynamics::model::Model;
 use spindle_dynamics::system::SpindleSystem;
 
 /// Arguments of `spindle frf`.
@@ -78,7 +80,12 @@ pub fn peaks(f: &[f64], mag: &[f64], n: usize) -> Vec<(f64, f64)> {
 /// Computes the FRF.
 pub fn report(args: &Args) -> Result<FrfReport> {
     let (spec, cat) = args.model.load()?;
-    let (rpm, field) = speed_of(args.speed, &spec)?;
+    report_model(args, &spec, &cat)
+}
+
+/// Computes the FRF of a loaded model (`args.model` names it in the report).
+pub fn report_model(args: &Args, spec: &Model, cat: &Catalogue) -> Result<FrfReport> {
+    let (rpm, field) = speed_of(args.speed, spec)?;
     if !(args.fmax.is_finite() && args.fmin.is_finite() && args.fmin >= 0.0 && args.fmax > args.fmin) {
         bail!("--fmin {} --fmax {}: need finite 0 <= fmin < fmax (Hz)", args.fmin, args.fmax);
     }
@@ -88,9 +95,9 @@ pub fn report(args: &Args) -> Result<FrfReport> {
     if args.points > MAX_FRF_POINTS {
         bail!("--points {}: at most {MAX_FRF_POINTS} frequency points", args.points);
     }
-    let (pi, di) = parse_probe(&spec, &args.input, "--in")?;
-    let (po, do_) = parse_probe(&spec, &args.output, "--out")?;
-    let mut sys = SpindleSystem::build(&spec, &cat, &[pi, po])?;
+    let (pi, di) = parse_probe(spec, &args.input, "--in")?;
+    let (po, do_) = parse_probe(spec, &args.output, "--out")?;
+    let mut sys = SpindleSystem::build(spec, cat, &[pi, po])?;
     sys.check_speed(rpm, field)?;
     let (i, o) = (sys.dof(&pi, di)?, sys.dof(&po, do_)?);
     let omega = sys.omega_from_rpm(rpm);

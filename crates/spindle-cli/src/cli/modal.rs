@@ -6,6 +6,8 @@ use anyhow::Result;
 use serde::Serialize;
 
 use super::common::speed_of;
+use spindle_dynamics::catalogue::Catalogue;
+use spindle_dynamics::model::Model;
 use spindle_dynamics::system::{BeamShape, ModeKind, SpindleSystem};
 
 /// Arguments of `spindle modal`.
@@ -81,11 +83,16 @@ pub struct BearingReport {
 /// Computes the modal report.
 pub fn report(args: &Args) -> Result<ModalReport> {
     let (spec, cat) = args.model.load()?;
-    let (rpm, field) = speed_of(args.speed, &spec)?;
+    report_model(args, &spec, &cat)
+}
+
+/// Computes the modal report of a loaded model (`args.model` names it in the report).
+pub fn report_model(args: &Args, spec: &Model, cat: &Catalogue) -> Result<ModalReport> {
+    let (rpm, field) = speed_of(args.speed, spec)?;
     if args.modes == 0 {
         anyhow::bail!("--modes 0: ask for at least one mode");
     }
-    let mut sys = SpindleSystem::build(&spec, &cat, &[])?;
+    let mut sys = SpindleSystem::build(spec, cat, &[])?;
     sys.check_speed(rpm, field)?;
     let omega = sys.omega_from_rpm(rpm);
     let st = sys.linearise(omega)?;

@@ -79,6 +79,11 @@ pub struct SpectrumReport {
 /// Computes the spectrum.
 pub fn report(args: &Args) -> anyhow::Result<SpectrumReport> {
     let (sig, fs) = args.input.load()?;
+    report_signal(args, &sig, fs)
+}
+
+/// [`report`] on a signal already read (`args.input` is not used), sampled at `fs` (Hz).
+pub fn report_signal(args: &Args, sig: &diag::io::Signal, fs: f64) -> anyhow::Result<SpectrumReport> {
     let window = Window::parse(&args.window)?;
     if args.psd && args.welch.is_none() {
         bail!("--psd needs --welch SEG (the PSD is a Welch estimate)");
