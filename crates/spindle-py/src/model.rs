@@ -30,8 +30,7 @@ impl Model {
     #[staticmethod]
     #[pyo3(signature = (path, catalogue = None))]
     fn load(py: Python<'_>, path: PathBuf, catalogue: Option<PathBuf>) -> PyResult<Model> {
-        let (spec, cat) =
-            py.detach(|| common::load_model(&path, catalogue.as_deref())).map_err(py_err)?;
+        let (spec, cat) = py.detach(|| common::load_model(&path, catalogue.as_deref())).map_err(py_err)?;
         Ok(Model { spec, catalogue: cat, origin: path })
     }
 
@@ -55,7 +54,13 @@ impl Model {
 
     /// `spindle modal` as a dict.
     #[pyo3(signature = (speed_rpm = None, n = 6, shapes = false))]
-    fn modal<'py>(&self, py: Python<'py>, speed_rpm: Option<f64>, n: usize, shapes: bool) -> PyResult<Bound<'py, PyAny>> {
+    fn modal<'py>(
+        &self,
+        py: Python<'py>,
+        speed_rpm: Option<f64>,
+        n: usize,
+        shapes: bool,
+    ) -> PyResult<Bound<'py, PyAny>> {
         let args = modal::Args { model: self.args(), speed: speed_rpm, modes: n, json: true, shapes, plot: None };
         let r = py.detach(|| modal::report_model(&args, &self.spec, &self.catalogue)).map_err(py_err)?;
         to_py(py, &r)

@@ -12,15 +12,24 @@ use crate::{py_err, to_py};
 /// Where the samples of an array come from, in reports.
 const ARRAY_SOURCE: &str = "<array>";
 
-fn signal_of(x: &PyReadonlyArray1<'_, f64>) -> diag::io::Signal {
-    diag::io::Signal {
-        samples: x.as_array().iter().copied().collect(),
+/// The samples of `x` as a signal, refused as a file's would be when empty or not finite
+/// (the message of the file readers, with `<array>` for the path).
+fn signal_of(x: &PyReadonlyArray1<'_, f64>) -> PyResult<diag::io::Signal> {
+    let samples: Vec<f64> = x.as_array().iter().copied().collect();
+    if samples.is_empty() {
+        return Err(crate::SpindleError::new_err(format!("{ARRAY_SOURCE}: no samples")));
+    }
+    if let Some(i) = samples.iter().position(|v| !v.is_finite()) {
+        return Err(crate::SpindleError::new_err(format!("{ARRAY_SOURCE}: sample {i} is {} (non-finite)", samples[i])));
+    }
+    Ok(diag::io::Signal {
+        samples,
         fs: None,
         shaft_hz: None,
         geometry: None,
         label: None,
         source: ARRAY_SOURCE.to_string(),
-    }
+    })
 }
 
 /// Replaces `dict[outer][inner]` (a list of floats) by a numpy array.
@@ -50,7 +59,7 @@ pub fn envelope<'py>(
     peaks: usize,
     kurtogram_map: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let sig = signal_of(&signal);
+    let sig = signal_of(&signal)?;
     let args = envelope_cli::Args {
         input: SignalArgs::new(ARRAY_SOURCE),
         band,
@@ -99,7 +108,7 @@ pub fn spectrum<'py>(
     fmax: Option<f64>,
     peaks: usize,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let sig = signal_of(&signal);
+    let sig = signal_of(&signal)?;
     let args = spectrum_cli::Args {
         input: SignalArgs::new(ARRAY_SOURCE),
         window,

@@ -13,8 +13,8 @@ use crate::{py_err, to_py};
 /// A case: its parsed spec and the path that locates its model file.
 fn case_of(case: &Bound<'_, PyAny>, base_dir: Option<PathBuf>) -> PyResult<(CaseSpec, PathBuf)> {
     if case.is_instance_of::<PyDict>() {
-        let value: toml::Value = pythonize::depythonize(case)
-            .map_err(|e| crate::SpindleError::new_err(format!("case dict: {e}")))?;
+        let value: toml::Value =
+            pythonize::depythonize(case).map_err(|e| crate::SpindleError::new_err(format!("case dict: {e}")))?;
         let text = toml::to_string(&value).map_err(|e| crate::SpindleError::new_err(format!("case dict: {e}")))?;
         let spec = CaseSpec::parse(&text, "<case dict>").map_err(py_err)?;
         // a relative `model` path is relative to base_dir (default: the working directory)

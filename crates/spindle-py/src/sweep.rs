@@ -41,7 +41,12 @@ pub fn sweep_cases<'py>(
     let engine = if full { "full" } else { "reduced" }.to_string();
     (sweep.cases.into_iter())
         .map(|case| {
-            let job = CaseJob { case, diagnosis: sweep.diagnosis.clone(), engine: engine.clone(), catalogue: catalogue.clone() };
+            let job = CaseJob {
+                case,
+                diagnosis: sweep.diagnosis.clone(),
+                engine: engine.clone(),
+                catalogue: catalogue.clone(),
+            };
             to_py(py, &job)
         })
         .collect()

@@ -42,6 +42,14 @@ def cli_json(cli):
     return run
 
 
+def same_message(py_msg: str, cli_msg: str) -> bool:
+    """Whether a Python error message is the command line's (which cuts messages over
+    400 bytes with "...")."""
+    if cli_msg.endswith("...") and len(cli_msg) >= 400:
+        return py_msg.startswith(cli_msg[:-3])
+    return py_msg == cli_msg
+
+
 def cli_error(proc) -> str:
     """The message of a failed `spindle` run (its `error: ...` line)."""
     assert proc.returncode != 0, proc.stdout

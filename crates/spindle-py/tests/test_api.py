@@ -19,6 +19,17 @@ CASE = DATA / "cases" / "outer-1mm.toml"
 ACC = "shaft@0.0:y:acc"
 
 
+def plain(x):
+    """A report value as JSON would hold it: tuples and numpy arrays as lists."""
+    if isinstance(x, dict):
+        return {k: plain(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [plain(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return plain(x.tolist())
+    return x
+
+
 def same(a, b):
     """Bitwise equality of two float arrays (NaN-free by the library's contract)."""
     a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
@@ -35,8 +46,8 @@ def test_modal_equals_cli(cli_json):
     assert isinstance(r["frequencies_hz"], np.ndarray)
     for k in ("frequencies_hz", "damping_ratios", "undamped_frequencies_hz"):
         assert same(r[k], c[k]), k
-    assert r["whirl"] == c["whirl"] and r["kinds"] == c["kinds"]
-    assert r["shapes"] == c["shapes"] and r["bearings"] == c["bearings"]
+    assert plain(r["whirl"]) == c["whirl"] and plain(r["kinds"]) == c["kinds"]
+    assert plain(r["shapes"]) == c["shapes"] and plain(r["bearings"]) == c["bearings"]
 
 
 def test_from_toml_equals_load():
@@ -52,7 +63,7 @@ def test_campbell_equals_cli(cli_json):
     assert r["frequencies_hz"].shape == (3, 4)
     assert same(r["speeds_rpm"], c["speeds_rpm"])
     assert same(r["frequencies_hz"], c["frequencies_hz"]) and same(r["damping_ratios"], c["damping_ratios"])
-    assert r["whirl"] == c["whirl"]
+    assert plain(r["whirl"]) == c["whirl"]
 
 
 def test_frf_equals_cli(cli_json):
@@ -61,7 +72,7 @@ def test_frf_equals_cli(cli_json):
                  "--speed", "1000", "--json")
     for k in ("frequency_hz", "magnitude", "phase_rad"):
         assert same(r[k], c[k]), k
-    assert [list(p) for p in r["peaks"]] == c["peaks"]
+    assert plain(r["peaks"]) == c["peaks"]
 
 
 @pytest.mark.parametrize(
@@ -103,8 +114,8 @@ def test_bearing_equals_cli(cli_json):
                  "--radial=3e-6,-1e-6", "--defect", "outer:1e-3@0", "--json")
     assert r["stiffness"].shape == (5, 5) and r["forces"].shape == (5,)
     assert same(r["stiffness"], c["stiffness"]) and same(r["forces"], c["forces"])
-    assert r["balls"] == c["balls"] and r["frequencies_hz"] == c["frequencies_hz"]
-    assert r["frequencies_nominal_hz"] == c["frequencies_nominal_hz"]
+    assert plain(r["balls"]) == c["balls"] and plain(r["frequencies_hz"]) == c["frequencies_hz"]
+    assert plain(r["frequencies_nominal_hz"]) == c["frequencies_nominal_hz"]
 
 
 def test_bearing_axial_force_equals_cli(cli_json):
@@ -118,9 +129,8 @@ def test_bearing_axial_force_equals_cli(cli_json):
 @pytest.mark.parametrize(
     "kw, argv",
     [
-        (dict(), []),
-        (dict(axial_displacement=1e-5, axial_force=100.0), ["--axial-displacement", "1e-5", "--axial-force", "100"]),
         (dict(axial_displacement=1.0), ["--axial-displacement", "1.0"]),
+        (dict(axial_displacement=1e-5, radial=(1.0, 0.0)), ["--axial-displacement", "1e-5", "--radial", "1.0,0"]),
     ],
 )
 def test_bearing_errors_are_the_cli_messages(cli, kw, argv):
@@ -130,6 +140,10 @@ def test_bearing_errors_are_the_cli_messages(cli, kw, argv):
 
 
 def test_bearing_bad_type_and_defect():
+    # the command line refuses these in its argument parser; here report() does
+    for kw in (dict(), dict(axial_displacement=1e-5, axial_force=100.0)):
+        with pytest.raises(sd.SpindleError, match="exactly one of --axial-displacement and --axial-force"):
+            sd.bearing("B7010C", 1000, **kw)
     with pytest.raises(sd.SpindleError, match="NOPE"):
         sd.bearing("NOPE", 1000, axial_displacement=1e-5)
     with pytest.raises(sd.SpindleError, match="--defect"):
@@ -147,7 +161,7 @@ def test_simulate_equals_cli(outer_run):
     assert list(r.columns) == summary["columns"][1:]
     for k, v in summary.items():
         if k not in ("run_time_s", "real_time_factor", "case", "model"):
-            assert r.summary[k] == v, k
+            assert plain(r.summary[k]) == v, k
 
 
 def test_simulate_dict_and_out(outer_run, tmp_path):
@@ -203,10 +217,10 @@ def test_envelope_equals_cli(cli_json, outer_run):
     x, info = sd.read_signal(outer_run / "signals.npy", var=ACC)
     r = sd.envelope(x, info["fs"], bearing="B7010C", rpm=1000)
     c = cli_json("envelope", outer_run / "signals.npy", "--var", ACC, "--bearing", "B7010C", "--rpm", "1000", "--json")
-    assert r["verdict"] == c["verdict"]
+    assert plain(r["verdict"]) == c["verdict"]
     for k in ("families", "peaks", "band_hz", "fault_frequencies_hz", "notes", "also_present", "df_hz",
               "kurtogram_best", "bands_tried"):
-        assert r[k] == c[k], k
+        assert plain(r[k]) == c[k], k
     assert same(r["envelope_spectrum"]["frequency_hz"], c["envelope_spectrum"]["frequency_hz"])
     assert same(r["envelope_spectrum"]["amplitude"], c["envelope_spectrum"]["amplitude"])
 
@@ -217,14 +231,14 @@ def test_envelope_geometry_and_band_equal_cli(cli_json, outer_run):
                     prewhiten=False, peaks=5)
     c = cli_json("envelope", outer_run / "signals.npy", "--var", ACC, "--geometry", "16,11.1,65,15",
                  "--shaft-hz", repr(1000 / 60), "--band", "2000:8000", "--no-prewhiten", "--peaks", "5", "--json")
-    assert r["verdict"] == c["verdict"] and r["peaks"] == c["peaks"] and r["families"] == c["families"]
+    assert plain(r["verdict"]) == c["verdict"] and plain(r["peaks"]) == c["peaks"] and plain(r["families"]) == c["families"]
 
 
 def test_envelope_without_bearing_equals_cli(cli_json, outer_run):
     x, info = sd.read_signal(outer_run / "signals.npy", var=ACC)
     r = sd.envelope(x, info["fs"])
     c = cli_json("envelope", outer_run / "signals.npy", "--var", ACC, "--json")
-    assert "verdict" not in r and r["peaks"] == c["peaks"] and r["band_hz"] == c["band_hz"]
+    assert "verdict" not in r and plain(r["peaks"]) == c["peaks"] and plain(r["band_hz"]) == c["band_hz"]
 
 
 def test_spectrum_equals_cli(cli_json, outer_run):
@@ -237,11 +251,11 @@ def test_spectrum_equals_cli(cli_json, outer_run):
         r = sd.spectrum(x, info["fs"], **kw)
         c = cli_json("spectrum", outer_run / "signals.npy", "--var", ACC, *argv, "--json")
         assert same(r["frequency_hz"], c["frequency_hz"]) and same(r["values"], c["values"])
-        assert r["peaks"] == c["peaks"] and r["df_hz"] == c["df_hz"] and r["units"] == c["units"]
+        assert plain(r["peaks"]) == c["peaks"] and plain(r["df_hz"]) == c["df_hz"] and plain(r["units"]) == c["units"]
 
 
-def _write_f64(path, x):
-    np.asarray(x, dtype="<f8").tofile(path)
+def _write_npy(path, x):
+    np.save(path, np.asarray(x, dtype="<f8"))
     return path
 
 
@@ -263,11 +277,11 @@ def test_bad_arrays(fn, cli, tmp_path):
     for x in (nan, np.zeros(0)):
         with pytest.raises(sd.SpindleError) as e:
             fn(x, 1000.0)
-        expected = cli_error(cli(verb, _write_f64(tmp_path / "x.f64", x), "--fs", "1000", check=False))
-        assert str(e.value) == expected.replace(str(tmp_path / "x.f64"), "<array>")
+        expected = cli_error(cli(verb, _write_npy(tmp_path / "x.npy", x), "--fs", "1000", check=False))
+        assert str(e.value) == expected.replace(str(tmp_path / "x.npy"), "<array>")
     with pytest.raises(sd.SpindleError) as e:
         fn(good, -1.0)
-    assert str(e.value) == cli_error(cli(verb, _write_f64(tmp_path / "g.f64", good), "--fs=-1", check=False))
+    assert str(e.value) == cli_error(cli(verb, _write_npy(tmp_path / "g.npy", good), "--fs=-1", check=False))
     # integer and float32 samples are converted exactly
     r32 = fn(good.astype(np.float32), 1000.0)
     r64 = fn(good.astype(np.float32).astype(np.float64), 1000.0)

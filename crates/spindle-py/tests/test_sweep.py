@@ -8,7 +8,7 @@ import pytest
 
 import spindle_dynamics as sd
 from spindle_dynamics import sweep
-from conftest import DATA, cli_error
+from conftest import DATA, cli_error, same_message
 
 CASE = DATA / "cases" / "outer-1mm.toml"
 
@@ -68,13 +68,13 @@ def test_sweep_errors_are_the_cli_messages(cli, tmp_path):
     bad.write_text(f'base = "{CASE.as_posix()}"\ncombine = "grid"\n[[axes]]\nfield = "speed_rmp"\nvalues = [1.0]\n')
     with pytest.raises(sd.SpindleError) as e:
         sweep.cases(bad)
-    assert str(e.value) == cli_error(cli("sweep", bad, "--out", tmp_path / "o", check=False))
+    assert same_message(str(e.value), cli_error(cli("sweep", bad, "--out", tmp_path / "o", check=False)))
     big = tmp_path / "big.toml"
     big.write_text(f'base = "{CASE.as_posix()}"\ncombine = "grid"\nset = {{ duration = 100.0 }}\n'
                    '[[axes]]\nfield = "speed_rpm"\nvalues = [1000.0, 2000.0]\n')
     with pytest.raises(sd.SpindleError) as e:
         sweep.check(big)
-    assert str(e.value) == cli_error(cli("sweep", big, "--out", tmp_path / "o2", check=False))
+    assert same_message(str(e.value), cli_error(cli("sweep", big, "--out", tmp_path / "o2", check=False)))
     with pytest.raises(sd.SpindleError, match="case dict"):
         sweep.run_case({"case": {}}, tmp_path)
 

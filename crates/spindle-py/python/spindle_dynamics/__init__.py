@@ -60,6 +60,8 @@ def _fs(fs: Any) -> float:
 class Model:
     """A checked spindle model (data/spindles/FORMAT.md) and its bearing catalogue.
 
+    The defaults of its methods are the command line's (``--modes``, ``--fmin``...).
+
     Build it with :meth:`Model.load` or :meth:`Model.from_toml`.
     """
 
@@ -84,7 +86,7 @@ class Model:
         """The model's path, or ``"<toml>"``."""
         return self._m.origin
 
-    def modal(self, speed_rpm: Optional[float] = None, n: int = 6, shapes: bool = False) -> dict:
+    def modal(self, speed_rpm: Optional[float] = None, n: int = 10, shapes: bool = False) -> dict:
         """Modes at ``speed_rpm`` (default: the model's ``speed_rpm``), as ``spindle modal --json``:
         ``frequencies_hz`` (damped, numpy), ``damping_ratios`` (numpy), ``whirl``
         (forward/backward/mixed/none per mode), ``kinds``, ``undamped_frequencies_hz``,
@@ -96,7 +98,7 @@ class Model:
             r[k] = np.asarray(r[k], dtype=np.float64)
         return r
 
-    def campbell(self, speeds_rpm: Union[str, Tuple[float, float, int]], n: int = 6) -> dict:
+    def campbell(self, speeds_rpm: Union[str, Tuple[float, float, int]], n: int = 8) -> dict:
         """Campbell diagram over ``speeds_rpm`` = ``(FROM, TO, COUNT)`` in rpm (or the
         command line's ``"FROM:TO:COUNT"``): ``speeds_rpm`` (numpy, COUNT), and
         ``frequencies_hz`` / ``damping_ratios`` (numpy, COUNT x n), ``whirl``."""
@@ -111,8 +113,8 @@ class Model:
         self,
         input: str,
         output: str,
-        fmax: float = 5000.0,
-        fmin: float = 0.0,
+        fmax: float = 3000.0,
+        fmin: float = 1.0,
         points: int = 1500,
         speed_rpm: Optional[float] = None,
     ) -> dict:
