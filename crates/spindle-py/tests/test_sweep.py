@@ -70,7 +70,7 @@ def test_sweep_errors_are_the_cli_messages(cli, tmp_path):
         sweep.cases(bad)
     assert same_message(str(e.value), cli_error(cli("sweep", bad, "--out", tmp_path / "o", check=False)))
     big = tmp_path / "big.toml"
-    big.write_text(f'base = "{CASE.as_posix()}"\ncombine = "grid"\nset = {{ duration = 100.0 }}\n'
+    big.write_text(f'base = "{CASE.as_posix()}"\ncombine = "grid"\nset = {{ duration = 1000.0 }}\n'
                    '[[axes]]\nfield = "speed_rpm"\nvalues = [1000.0, 2000.0]\n')
     with pytest.raises(sd.SpindleError) as e:
         sweep.check(big)
