@@ -26,6 +26,9 @@ fn case_of(case: &Bound<'_, PyAny>, base_dir: Option<PathBuf>) -> PyResult<(Case
     Ok((spec, path))
 }
 
+/// What `simulate` returns to Python: columns, summary, warnings, files written.
+type Simulated<'py> = (Bound<'py, PyDict>, Bound<'py, PyAny>, Vec<String>, Vec<String>);
+
 /// Runs a case as `spindle simulate` does: `(columns, summary, warnings, files)` with
 /// `columns` a dict of name -> numpy array (`t` in s first), `files` the outputs written
 /// to `out` if given.
@@ -40,7 +43,7 @@ pub fn simulate<'py>(
     catalogue: Option<PathBuf>,
     out: Option<PathBuf>,
     base_dir: Option<PathBuf>,
-) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyAny>, Vec<String>, Vec<String>)> {
+) -> PyResult<Simulated<'py>> {
     let (spec, case_path) = case_of(case, base_dir)?;
     let run = || -> anyhow::Result<_> {
         let cat = load_catalogue(catalogue.as_deref())?;
