@@ -200,7 +200,7 @@ def test_gil_is_released_during_computation():
     """While a simulation runs in another thread, this thread keeps running Python: with
     the GIL held for the whole call it would run only at the call's ends (a handful of
     iterations), with the GIL released it runs ~1e5+ iterations per 0.1 s."""
-    t = threading.Thread(target=lambda: sd.simulate(CASE, duration=0.02))
+    t = threading.Thread(target=lambda: sd.simulate(CASE, duration=0.1))
     count = 0
     t.start()
     time.sleep(0.05)  # let the call enter Rust

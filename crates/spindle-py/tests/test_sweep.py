@@ -97,7 +97,7 @@ def test_dask_local_cluster_equals_cli(sweep8, tmp_path):
         with distributed.Client(lc) as client:
             rows = run_sweep(s, tmp_path, client)
             assert len(rows) == 8 and not any(r["skipped"] for r in rows)
-            # both worker processes took cases
+            # the cluster has its two worker processes
             assert len(client.scheduler_info()["workers"]) == 2
             assert (tmp_path / "manifest.parquet").read_bytes() == (ref / "manifest.parquet").read_bytes()
             assert (tmp_path / "manifest.csv").read_bytes() == (ref / "manifest.csv").read_bytes()
