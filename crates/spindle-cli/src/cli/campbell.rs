@@ -8,6 +8,8 @@ use serde::Serialize;
 use super::common::{MAX_CAMPBELL_SPEEDS, check_rpm};
 use spindle_dynamics::analysis::{self, Campbell, CriticalSpeed};
 use spindle_dynamics::system::{ModeKind, SpindleSystem};
+use spindle_dynamics::catalogue::Catalogue;
+use spindle_dynamics::model::Model;
 
 /// Arguments of `spindle campbell`.
 #[derive(clap::Args)]
@@ -117,12 +119,17 @@ pub fn parse_orders(s: &str) -> Result<Vec<f64>> {
 /// Computes the Campbell diagram.
 pub fn report(args: &Args) -> Result<CampbellReport> {
     let (spec, cat) = args.model.load()?;
+    report_model(args, &spec, &cat)
+}
+
+/// Computes the Campbell diagram of a loaded model (`args.model` names it in the report).
+pub fn report_model(args: &Args, spec: &Model, cat: &Catalogue) -> Result<CampbellReport> {
     let speeds = parse_speeds(&args.speeds)?;
     let orders = parse_orders(&args.orders)?;
     if args.modes == 0 {
         anyhow::bail!("--modes 0: ask for at least one mode");
     }
-    let mut sys = SpindleSystem::build(&spec, &cat, &[])?;
+    let mut sys = SpindleSystem::build(spec, cat, &[])?;
     sys.check_speed(*speeds.last().unwrap_or(&0.0), "--speeds TO")?;
     let camp = analysis::campbell_tracked(&mut sys, &speeds, args.modes, true)?;
     let crossings = analysis::crossings(&mut sys, &camp, &orders)?;
