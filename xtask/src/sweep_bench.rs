@@ -38,6 +38,7 @@ fn one_run(bin: &Path, sweep: &Path, out: &Path, jobs: usize) -> Result<(f64, f6
         .arg("--out")
         .arg(out)
         .args(["--jobs", &jobs.to_string(), "--quiet"])
+        .stdout(std::process::Stdio::null())
         .status()
         .with_context(|| format!("running {}", bin.display()))?;
     let wall = t0.elapsed().as_secs_f64();

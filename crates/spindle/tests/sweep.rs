@@ -158,7 +158,7 @@ fn grid_runs_identically_across_jobs_and_shards() {
     let s1 = run(&s, &sh, 1, Shard { index: 1, count: 2 });
     assert_eq!((s0.rows.len(), s1.rows.len()), (8, 8));
     assert!(s0.rows.iter().all(|r| r.index % 2 == 0) && s1.rows.iter().all(|r| r.index % 2 == 1));
-    merge(&[sh.clone()], &sh).unwrap();
+    merge(std::slice::from_ref(&sh), &sh).unwrap();
     let tm = read_parquet(&sh.join("manifest.parquet")).unwrap();
     assert_eq!(tm.rows, ta.rows);
     assert_eq!(tm.columns, ta.columns);
@@ -170,7 +170,7 @@ fn grid_runs_identically_across_jobs_and_shards() {
     // a missing shard is refused
     std::fs::create_dir_all(&lone).unwrap();
     std::fs::copy(sh.join("manifest-1-of-2.parquet"), lone.join("manifest-1-of-2.parquet")).unwrap();
-    let e = merge(&[lone.clone()], &lone).unwrap_err().to_string();
+    let e = merge(std::slice::from_ref(&lone), &lone).unwrap_err().to_string();
     assert!(e.contains("shards missing"), "{e}");
 
     // the Parquet columns: the swept values with units, typed; no NaN anywhere
