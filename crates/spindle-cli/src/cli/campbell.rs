@@ -7,9 +7,9 @@ use serde::Serialize;
 
 use super::common::{MAX_CAMPBELL_SPEEDS, check_rpm};
 use spindle_dynamics::analysis::{self, Campbell, CriticalSpeed};
-use spindle_dynamics::system::{ModeKind, SpindleSystem};
 use spindle_dynamics::catalogue::Catalogue;
 use spindle_dynamics::model::Model;
+use spindle_dynamics::system::{ModeKind, SpindleSystem};
 
 /// Arguments of `spindle campbell`.
 #[derive(clap::Args)]
