@@ -8,6 +8,8 @@ use serde::Serialize;
 use super::campbell::{LEGEND, parse_orders, plot_diagram, write_crossings};
 use super::common::{MAX_CAMPBELL_SPEEDS, check_rpm};
 use spindle_dynamics::analysis::{self, Campbell, CriticalSpeed};
+use spindle_dynamics::catalogue::Catalogue;
+use spindle_dynamics::model::Model;
 use spindle_dynamics::system::SpindleSystem;
 
 /// Arguments of `spindle critical`.
@@ -79,6 +81,11 @@ fn max_rpm(args: &Args, sys: &SpindleSystem) -> Result<f64> {
 /// Computes the critical speeds.
 pub fn report(args: &Args) -> Result<CriticalReport> {
     let (spec, cat) = args.model.load()?;
+    report_model(args, &spec, &cat)
+}
+
+/// Computes the critical speeds of a loaded model (`args.model` names it in the report).
+pub fn report_model(args: &Args, spec: &Model, cat: &Catalogue) -> Result<CriticalReport> {
     let orders = parse_orders(&args.orders)?;
     if orders.is_empty() {
         return Err(anyhow!("--orders {}: give at least one order, e.g. 1 or 1,2", args.orders));
@@ -89,7 +96,7 @@ pub fn report(args: &Args) -> Result<CriticalReport> {
     if !(3..=MAX_CAMPBELL_SPEEDS).contains(&args.points) {
         anyhow::bail!("--points {}: between 3 and {MAX_CAMPBELL_SPEEDS} grid speeds", args.points);
     }
-    let mut sys = SpindleSystem::build(&spec, &cat, &[])?;
+    let mut sys = SpindleSystem::build(spec, cat, &[])?;
     let top = max_rpm(args, &sys)?;
     let grid: Vec<f64> = (0..args.points).map(|k| top * k as f64 / (args.points - 1) as f64).collect();
     let campbell = analysis::campbell_tracked(&mut sys, &grid, args.modes, false)?;

@@ -8,6 +8,8 @@ use serde::Serialize;
 use super::campbell::parse_speeds;
 use super::common::{emit, parse_probe};
 use spindle_dynamics::analysis::{self, Unbalance};
+use spindle_dynamics::catalogue::Catalogue;
+use spindle_dynamics::model::Model;
 use spindle_dynamics::system::SpindleSystem;
 
 /// The phase convention, printed in the help, the JSON and the README.
@@ -91,12 +93,21 @@ pub struct UnbalanceReport {
 /// Computes the unbalance response.
 pub fn report(args: &Args) -> Result<UnbalanceReport> {
     let (spec, cat) = args.model.load()?;
+    report_model(args, &spec, &cat)
+}
+
+/// Computes the unbalance response of a loaded model (`args.model` names it in the
+/// report).
+pub fn report_model(args: &Args, spec: &Model, cat: &Catalogue) -> Result<UnbalanceReport> {
     let speeds = parse_speeds(&args.speeds)?;
     if !(args.me.is_finite() && args.me > 0.0) {
         return Err(anyhow!("--me {}: the unbalance m e must be finite and > 0 (kg m)", args.me));
     }
     if !args.phase.is_finite() {
         return Err(anyhow!("--phase {}: must be finite (degrees)", args.phase));
+    }
+    if args.probe.is_empty() {
+        return Err(anyhow!("--probe: give at least one response point, BEAM@X:DIR (DIR x, y, z, ry, rz)"));
     }
     let at = spec.point(&args.at, "--at").map_err(|e| anyhow!(e))?;
     if !spec.rotating(at.beam) {
@@ -106,10 +117,10 @@ pub fn report(args: &Args) -> Result<UnbalanceReport> {
             spec.beam_name(at.beam)
         ));
     }
-    let probes = (args.probe.iter()).map(|p| parse_probe(&spec, p, "--probe")).collect::<Result<Vec<_>>>()?;
+    let probes = (args.probe.iter()).map(|p| parse_probe(spec, p, "--probe")).collect::<Result<Vec<_>>>()?;
     let mut extra: Vec<_> = probes.iter().map(|p| p.0).collect();
     extra.push(at);
-    let mut sys = SpindleSystem::build(&spec, &cat, &extra)?;
+    let mut sys = SpindleSystem::build(spec, cat, &extra)?;
     sys.check_speed(*speeds.last().unwrap_or(&0.0), "--speeds TO")?;
     let unb = Unbalance { at, me: args.me, phase: args.phase.to_radians() };
     let r = analysis::unbalance_response(&mut sys, &[unb], &speeds, &probes)?;
