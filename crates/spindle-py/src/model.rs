@@ -1,9 +1,9 @@
-//! `Model` (modal, Campbell, FRF) and `bearing`.
+//! `Model` (modal, Campbell, FRF, unbalance response, critical speeds) and `bearing`.
 
 use std::path::PathBuf;
 
 use pyo3::prelude::*;
-use spindle_cli::cli::{bearing as bearing_cli, campbell, common, frf, modal};
+use spindle_cli::cli::{bearing as bearing_cli, campbell, common, critical, frf, modal, unbalance};
 use spindle_dynamics::catalogue::Catalogue;
 
 use crate::{py_err, to_py};
@@ -100,6 +100,51 @@ impl Model {
             plot: None,
         };
         let r = py.detach(|| frf::report_model(&args, &self.spec, &self.catalogue)).map_err(py_err)?;
+        to_py(py, &r)
+    }
+
+    /// `spindle unbalance --at AT --me ME --phase PHASE --speeds FROM:TO:COUNT --probe ...`
+    /// as a dict: the steady-state response to an unbalance `me` (kg m) at `at`
+    /// (`BEAM@X`), `phase` (degrees) its angle at t = 0, at each speed (rpm).
+    #[pyo3(signature = (at, me, phase, speeds, probes))]
+    fn unbalance<'py>(
+        &self,
+        py: Python<'py>,
+        at: String,
+        me: f64,
+        phase: f64,
+        speeds: String,
+        probes: Vec<String>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let args = unbalance::Args {
+            model: self.args(),
+            at,
+            me,
+            phase,
+            speeds,
+            probe: probes,
+            json: true,
+            csv: None,
+            plot: None,
+        };
+        let r = py.detach(|| unbalance::report_model(&args, &self.spec, &self.catalogue)).map_err(py_err)?;
+        to_py(py, &r)
+    }
+
+    /// `spindle critical --orders ORDERS [--max-rpm R] --points N --modes M` as a dict:
+    /// the undamped critical speeds (rpm) up to `max_rpm` (default: the bearings' lowest
+    /// limiting speed) and the undamped Campbell diagram of the search grid.
+    #[pyo3(signature = (orders, max_rpm, points, modes))]
+    fn critical<'py>(
+        &self,
+        py: Python<'py>,
+        orders: String,
+        max_rpm: Option<f64>,
+        points: usize,
+        modes: usize,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let args = critical::Args { model: self.args(), orders, max_rpm, points, modes, json: true, plot: None };
+        let r = py.detach(|| critical::report_model(&args, &self.spec, &self.catalogue)).map_err(py_err)?;
         to_py(py, &r)
     }
 }

@@ -60,7 +60,9 @@ def _fs(fs: Any) -> float:
 class Model:
     """A checked spindle model (data/spindles/FORMAT.md) and its bearing catalogue.
 
-    The defaults of its methods are the command line's (``--modes``, ``--fmin``...).
+    Its methods are the command line's model verbs: :meth:`modal`, :meth:`campbell`,
+    :meth:`frf`, :meth:`unbalance` and :meth:`critical`, with the command line's
+    defaults (``--modes``, ``--fmin``, ``--points``...).
 
     Build it with :meth:`Model.load` or :meth:`Model.from_toml`.
     """
@@ -105,8 +107,7 @@ class Model:
         ``damping_ratios`` (numpy, COUNT x n, one column per tracked mode), ``whirl``,
         ``tracks``, and the ``crossings`` (critical speeds, rpm) with the excitation
         ``orders`` (comma-separated, e.g. ``"1,2"``; ``"none"`` for none)."""
-        spec = speeds_rpm if isinstance(speeds_rpm, str) else ":".join(_num_text(v) for v in speeds_rpm)
-        r = self._m.campbell(spec, _count(n, "n"), str(orders))
+        r = self._m.campbell(_speeds(speeds_rpm), _count(n, "n"), str(orders))
         r["speeds_rpm"] = np.asarray(r["speeds_rpm"], dtype=np.float64)
         for k in ("frequencies_hz", "damping_ratios"):
             r[k] = np.asarray(r[k], dtype=np.float64)
@@ -134,8 +135,83 @@ class Model:
             r[k] = np.asarray(r[k], dtype=np.float64)
         return r
 
+    def unbalance(
+        self,
+        at: str,
+        me: float,
+        speeds_rpm: Union[str, Tuple[float, float, int]],
+        probes: Union[str, Sequence[str]],
+        phase_deg: float = 0.0,
+    ) -> dict:
+        """Steady-state response to an unbalance, as ``spindle unbalance --json``: ``me``
+        (kg·m, mass times eccentricity, e.g. 1e-5 for 10 g·mm) at ``at`` = ``"BEAM@X"``
+        (X in m, on a rotating beam), at angle ``phase_deg`` (degrees, from +y towards
+        +z at t = 0), linearised about the static preloaded state with the bearings'
+        tangent at each speed of ``speeds_rpm`` = ``(FROM, TO, COUNT)`` in rpm (or the
+        command line's ``"FROM:TO:COUNT"``), seen at each of ``probes``
+        (``"BEAM@X:DIR"``, DIR one of x, y, z, ry, rz).
+
+        Returns the report with ``speeds_rpm`` (numpy, COUNT), ``me_kg_m``, ``at``,
+        ``phase_deg``, ``phase_convention`` and ``probes``: per probe ``probe``,
+        ``amplitude`` (numpy, m, or rad for ry/rz), ``phase_deg`` (numpy, degrees in
+        (-180, 180]: the probe moves as ``amplitude * cos(w t + phase)``, w = 2 pi rpm /
+        60), ``re`` and ``im`` (numpy, the complex amplitude's parts, m or rad),
+        ``response`` (numpy complex128, ``re + 1j * im``) and ``peak`` (largest
+        amplitude, its speed in rpm)."""
+        ps = [probes] if isinstance(probes, str) else list(probes)
+        r = self._m.unbalance(str(at), _real(me, "me"), _real(phase_deg, "phase_deg"), _speeds(speeds_rpm), ps)
+        r["speeds_rpm"] = np.asarray(r["speeds_rpm"], dtype=np.float64)
+        for p in r["probes"]:
+            for k in ("amplitude", "phase_deg", "re", "im"):
+                p[k] = np.asarray(p[k], dtype=np.float64)
+            p["response"] = p["re"] + 1j * p["im"]
+        return r
+
+    def critical(
+        self,
+        max_rpm: Optional[float] = None,
+        points: int = 41,
+        orders: str = "1",
+        n: int = 8,
+    ) -> dict:
+        """Undamped critical speeds, as ``spindle critical --json``: where a tracked
+        undamped mode's frequency equals ``order x speed`` for each excitation order of
+        ``orders`` (comma-separated, e.g. ``"1,2"``; 1 = synchronous), searched on
+        ``points`` speeds from 0 to ``max_rpm`` (rpm; default the lowest
+        ``limiting_speed_rpm`` of the model's bearings, required for a model without
+        bearings) with ``n`` modes tracked by shape, each crossing refined by Brent's
+        method.
+
+        Returns ``critical_speeds`` (the crossings table, ascending: per crossing
+        ``order``, ``rpm``, ``frequency_hz``, ``whirl``, ``kind``, ``track``,
+        ``interpolated_rpm``, ``bracket_rpm`` and ``evaluations``), ``orders``,
+        ``max_rpm`` and ``campbell`` (the undamped diagram of the grid: ``speeds_rpm``
+        as numpy and ``tracks`` with numpy ``frequencies_hz`` in Hz)."""
+        r = self._m.critical(str(orders), None if max_rpm is None else _real(max_rpm, "max_rpm"),
+                             _count(points, "points"), _count(n, "n"))
+        r["campbell"]["speeds_rpm"] = np.asarray(r["campbell"]["speeds_rpm"], dtype=np.float64)
+        for t in r["campbell"]["tracks"]:
+            for k in ("frequencies_hz", "damping_ratios", "mac"):
+                t[k] = np.asarray(t[k], dtype=np.float64)
+        return r
+
     def __repr__(self) -> str:
         return f"Model({self.origin!r})"
+
+
+def _speeds(speeds_rpm: Any) -> str:
+    """A speed range as the command line's FROM:TO:COUNT."""
+    if isinstance(speeds_rpm, str):
+        return speeds_rpm
+    return ":".join(_num_text(v) for v in speeds_rpm)
+
+
+def _real(v: Any, name: str) -> float:
+    """A real number (int or float, not bool); NaN and infinities are left to the
+    library, which refuses them with the command line's message."""
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name}: expected a number, got {type(v).__name__}")
+    return float(v)
 
 
 def _count(n: Any, name: str) -> int:

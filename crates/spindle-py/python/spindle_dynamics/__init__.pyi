@@ -26,6 +26,21 @@ class Model:
         points: int = ...,
         speed_rpm: Optional[float] = ...,
     ) -> dict[str, Any]: ...
+    def unbalance(
+        self,
+        at: str,
+        me: float,
+        speeds_rpm: Union[str, Tuple[float, float, int]],
+        probes: Union[str, Sequence[str]],
+        phase_deg: float = ...,
+    ) -> dict[str, Any]: ...
+    def critical(
+        self,
+        max_rpm: Optional[float] = ...,
+        points: int = ...,
+        orders: str = ...,
+        n: int = ...,
+    ) -> dict[str, Any]: ...
 
 def bearing(
     type: str,
