@@ -159,6 +159,11 @@ def test_simulate_equals_cli(outer_run):
     assert same(r.to_array(), cli_data)
     summary = json.loads((outer_run / "summary.json").read_text())
     assert list(r.columns) == summary["columns"][1:]
+    # by name: "t" is the time, every other name its column
+    assert same(r["t"], cli_data[:, 0]) and r["t"] is r.time
+    assert same(r[ACC], cli_data[:, summary["columns"].index(ACC)])
+    with pytest.raises(KeyError):
+        r["nope"]
     for k, v in summary.items():
         if k not in ("run_time_s", "real_time_factor", "case", "model"):
             assert plain(r.summary[k]) == v, k
@@ -286,6 +291,30 @@ def test_bad_arrays(fn, cli, tmp_path):
     r32 = fn(good.astype(np.float32), 1000.0)
     r64 = fn(good.astype(np.float32).astype(np.float64), 1000.0)
     assert r32["peaks"] == r64["peaks"]
+    ints = (good * 1000).astype(np.int32)
+    assert fn(ints, 1000.0)["peaks"] == fn(ints.astype(np.float64), 1000.0)["peaks"]
+    # a strided view is the same samples as its contiguous copy
+    wide = np.repeat(good, 2)
+    assert fn(wide[::2], 1000.0)["peaks"] == fn(np.ascontiguousarray(wide[::2]), 1000.0)["peaks"]
+    # booleans, Python objects, long doubles, scalars and 3-D arrays are refused by type or shape
+    with pytest.raises(TypeError, match="dtype bool"):
+        fn(good > 0, 1000.0)
+    with pytest.raises(TypeError, match="dtype object"):
+        fn(np.array([1.0, None] * 8), 1000.0)
+    if np.dtype(np.longdouble).itemsize > 8:
+        with pytest.raises(TypeError, match="dtype float128|dtype longdouble"):
+            fn(good.astype(np.longdouble), 1000.0)
+    with pytest.raises(ValueError, match=r"1-D .* shape \(\)"):
+        fn(np.float64(1.0), 1000.0)
+    with pytest.raises(ValueError, match=r"1-D .* shape \(2, 2, 1024\)"):
+        fn(good.reshape(2, 2, 1024), 1000.0)
+    # an infinite sample is refused as a file's would be
+    inf = good.copy()
+    inf[3] = math.inf
+    with pytest.raises(sd.SpindleError) as e:
+        fn(inf, 1000.0)
+    expected = cli_error(cli(verb, _write_npy(tmp_path / "i.npy", inf), "--fs", "1000", check=False))
+    assert str(e.value) == expected.replace(str(tmp_path / "i.npy"), "<array>")
 
 
 def test_envelope_option_errors_are_the_cli_messages(cli, outer_run):

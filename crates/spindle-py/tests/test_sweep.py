@@ -115,3 +115,35 @@ def test_dask_local_cluster_equals_cli(sweep8, tmp_path):
     assert np.array_equal(m["speed_rpm"].to_numpy(), [1000.0] * 4 + [2000.0] * 4)
     with pytest.raises(ValueError, match="--shard 3/3"):
         run_sweep(s, tmp_path, None, shard=(3, 3))
+
+
+def test_check_counts_the_cases_and_steps(sweep8):
+    s, _ = sweep8
+    n, steps = sweep.check(s)
+    cs = sweep.cases(s)
+    assert n == len(cs) == 8 and steps == sum(c["case"]["steps"] for c in cs)
+    # above the confirmation limit (2e7 steps) `yes=True` gives the counts instead of the error
+    big = write_sweep(s.parent / "big.toml", [1000.0, 2000.0], [1.0e-3]).read_text().replace(
+        "duration = 0.004", "duration = 1000.0")
+    (s.parent / "big.toml").write_text(big)
+    n, steps = sweep.check(s.parent / "big.toml", yes=True)
+    assert n == 2 and steps > 2e7
+    with pytest.raises(sd.SpindleError, match="--yes"):
+        sweep.check(s.parent / "big.toml")
+
+
+def test_duplicate_cases_run_once_with_the_cli_manifest(cli, tmp_path):
+    """A sweep that names one case twice: `distinct` runs it once, `rows_in_order` gives
+    each occurrence its row, and the manifest is `spindle sweep`'s, to the byte."""
+    s = write_sweep(tmp_path / "dup.toml", [1000.0, 1000.0], [1.0e-3])
+    cli("sweep", s, "--out", tmp_path / "cli", "--quiet")
+    cs = sweep.cases(s)
+    assert len(cs) == 2 and cs[0]["case"]["id"] == cs[1]["case"]["id"]
+    todo = sweep.distinct(cs)
+    assert todo == [cs[0]]
+    rows = [sweep.run_case(c, tmp_path / "py") for c in todo]
+    ordered = sweep.rows_in_order(cs, rows)
+    assert [r["index"] for r in ordered] == [0, 1] and ordered[0]["id"] == ordered[1]["id"]
+    sweep.write_manifest(s, ordered, tmp_path / "py")
+    for f in ("manifest.parquet", "manifest.csv"):
+        assert (tmp_path / "py" / f).read_bytes() == (tmp_path / "cli" / f).read_bytes(), f
