@@ -268,11 +268,26 @@ pub struct BallOutput {
     pub q_inner: f64,
     /// Normal load at the outer-race contact (N).
     pub q_outer: f64,
+    /// Direction `(axial, radial)` of the inner contact's normal (any length; the
+    /// nominal one for a ball whose contacts are undefined): the contact angles are
+    /// computed from it only when asked for ([`BallOutput::angle_inner`]), off the
+    /// time-stepping path, which reads the loads alone.
+    normal_inner: [f64; 2],
+    /// The same for the outer contact.
+    normal_outer: [f64; 2],
+}
+
+impl BallOutput {
     /// Inner-race contact angle (rad), from the radial plane towards the loaded axial
     /// direction.
-    pub angle_inner: f64,
+    pub fn angle_inner(&self) -> f64 {
+        atan2(self.normal_inner[0], self.normal_inner[1])
+    }
+
     /// Outer-race contact angle (rad).
-    pub angle_outer: f64,
+    pub fn angle_outer(&self) -> f64 {
+        atan2(self.normal_outer[0], self.normal_outer[1])
+    }
 }
 
 /// Result of an evaluation; preallocated by [`BearingOutput::new`].
@@ -302,7 +317,7 @@ impl BearingOutput {
         let (mut s, mut n) = (0.0, 0usize);
         for b in &self.balls {
             if b.q_inner > 0.0 && b.q_outer > 0.0 {
-                s += 0.5 * (b.angle_inner + b.angle_outer);
+                s += 0.5 * (b.angle_inner() + b.angle_outer());
                 n += 1;
             }
         }
@@ -349,6 +364,8 @@ struct Lane {
     rn2: f64,
     ci: ContactEval,
     co: ContactEval,
+    /// `(G_i + G_o)^-1` of the solution, if the last Newton step left it.
+    inv: Option<M2>,
     phase: Phase,
 }
 
@@ -367,14 +384,20 @@ impl Lane {
             rn2: 0.0,
             ci: c,
             co: c,
+            inv: None,
             phase: Phase::Done,
         }
     }
 }
 
 /// Outcome of [`Bearing::newton_step`].
+// by value: it lives in registers or on the stack for one iteration, and boxing the
+// solution would allocate in `evaluate`
+#[allow(clippy::large_enum_variant)]
 enum Step {
-    Done((V2, ContactEval, ContactEval)),
+    /// Converged: the centre and its contacts, and `(G_i + G_o)^-1` when the contacts
+    /// were carried along with their Jacobians kept (then it is that of the solution).
+    Done((V2, ContactEval, ContactEval), Option<M2>),
     Moved(V2),
     Try(V2),
     Fail,
@@ -744,7 +767,7 @@ impl Bearing {
             let rn2 = r.norm_squared();
             let g = ci.g + co.g;
             match self.newton_step(x, r, &ci, &co, a, gaps, env, scale, iters) {
-                Step::Done(sol) => return Some(sol),
+                Step::Done(sol, _) => return Some(sol),
                 Step::Fail => return None,
                 Step::Moved(xn) => {
                     x = xn;
@@ -814,13 +837,13 @@ impl Bearing {
         *iters += 1;
         // the tests compare squared norms (no square roots)
         if r.norm_squared() <= self.force_tolerance(ci.q, co.q, env.fc * scale).powi(2) {
-            return Step::Done((x, *ci, *co));
+            return Step::Done((x, *ci, *co), None);
         }
         if ci.q == 0.0 && co.q == 0.0 {
             // No contact: only the centrifugal force acts; put the ball onto the
             // outer race along its current direction.
             if env.fc * scale == 0.0 {
-                return Step::Done((x, *ci, *co)); // a free ball at rest: any position is an equilibrium
+                return Step::Done((x, *ci, *co), None); // a free ball at rest: any position is an equilibrium
             }
             let rho = x.norm();
             let dir = if rho > 0.0 { x / rho } else { V2::new(0.0, 1.0) };
@@ -836,10 +859,10 @@ impl Bearing {
             let (si, so) = (Self::shifted(ci, -dx), Self::shifted(co, dx));
             let small = |a: &ContactEval, b: &ContactEval| (a.q - b.q).abs() <= 1e-6 * a.q;
             if small(ci, &si) && small(co, &so) {
-                return Step::Done((x + dx, si, so));
+                return Step::Done((x + dx, si, so), Some(inv));
             }
             let (_, ci, co) = self.residual(x + dx, a, gaps, env, scale);
-            return Step::Done((x + dx, ci, co));
+            return Step::Done((x + dx, ci, co), None);
         }
         Step::Try(x + dx)
     }
@@ -1451,6 +1474,7 @@ impl Bearing {
                 };
                 l.x = l.starts[0].unwrap_or_else(|| self.cold_start(l.a, l.gaps, &env));
                 l.phase = Phase::Start;
+                l.inv = None;
             }
             // two lockstep Newton iterations: evaluate, then step
             for _ in 0..2 {
@@ -1466,8 +1490,8 @@ impl Bearing {
                 for l in lanes[..m].iter_mut().filter(|l| l.phase == Phase::Start) {
                     l.rn2 = l.r.norm_squared();
                     l.phase = match self.newton_step(l.x, l.r, &l.ci, &l.co, l.a, l.gaps, &env, 1.0, &mut iters) {
-                        Step::Done((x, ci, co)) => {
-                            (l.x, l.ci, l.co) = (x, ci, co);
+                        Step::Done((x, ci, co), inv) => {
+                            (l.x, l.ci, l.co, l.inv) = (x, ci, co, inv);
                             Phase::Done
                         }
                         Step::Try(xt) => {
@@ -1495,10 +1519,10 @@ impl Bearing {
                         let (r, _, _) = self.residual(x0, l.a, l.gaps, &env, 1.0);
                         return Err(BearingError::NotConverged { ball: k, iterations: iters, residual: r.norm() });
                     };
-                    (l.x, l.ci, l.co) = (x, ci, co);
+                    (l.x, l.ci, l.co, l.inv) = (x, ci, co, None);
                 }
                 let (x, a, ci, co, ta, tr, phi) = (l.x, l.a, &l.ci, &l.co, &l.ta, &l.tr, l.phi);
-                self.finish_ball(k, x, a, ci, co, ta, tr, phi, state, out, &mut force, &mut kmat);
+                self.finish_ball(k, x, a, ci, co, l.inv, ta, tr, phi, state, out, &mut force, &mut kmat);
             }
         }
         state.iterations = iters;
@@ -1508,8 +1532,8 @@ impl Bearing {
     }
 
     /// Stores ball `k`'s solution (centre `x` for the groove centre `a`, contacts `ci`,
-    /// `co`) as the next warm start and its output, and adds its share to the ring
-    /// force and the tangent.
+    /// `co`; `inv` their `(G_i + G_o)^-1` if the solve left it) as the next warm start
+    /// and its output, and adds its share to the ring force and the tangent.
     #[inline(always)]
     fn finish_ball(
         &self,
@@ -1518,6 +1542,7 @@ impl Bearing {
         a: V2,
         ci: &ContactEval,
         co: &ContactEval,
+        inv: Option<M2>,
         ta: &[f64; 5],
         tr: &[f64; 5],
         phi: f64,
@@ -1527,7 +1552,8 @@ impl Bearing {
         kmat: &mut [[f64; 5]; 5],
     ) {
         let f = ci.h;
-        let inv = (ci.g + co.g).try_inverse();
+        // the inverse the last Newton step computed for these Jacobians, if it did
+        let inv = inv.or_else(|| (ci.g + co.g).try_inverse());
         let dfda = match inv {
             Some(inv) if ci.q > 0.0 && co.q > 0.0 => ci.g * inv * co.g,
             _ => M2::zeros(),
@@ -1561,9 +1587,11 @@ impl Bearing {
                 }
             }
         }
-        let angle_outer = if co.q > 0.0 || co.dist > 0.0 { atan2(co.n.x, co.n.y) } else { self.alpha0 };
-        let angle_inner = if ci.dist > 0.0 { atan2(ci.n.x, ci.n.y) } else { self.alpha0 };
-        out.balls[k] = BallOutput { azimuth: wrap_2pi(phi), q_inner: ci.q, q_outer: co.q, angle_inner, angle_outer };
+        // the normals, not their angles (see `BallOutput::normal_inner`); a contact
+        // without a defined normal reports the nominal angle
+        let normal_outer = if co.q > 0.0 || co.dist > 0.0 { [co.n.x, co.n.y] } else { self.a_nominal };
+        let normal_inner = if ci.dist > 0.0 { [ci.n.x, ci.n.y] } else { self.a_nominal };
+        out.balls[k] = BallOutput { azimuth: wrap_2pi(phi), q_inner: ci.q, q_outer: co.q, normal_inner, normal_outer };
     }
 
     /// Evaluates many independent cases (e.g. a stiffness-vs-speed or -preload

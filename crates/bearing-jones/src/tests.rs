@@ -66,8 +66,8 @@ fn zero_speed_pure_axial_matches_closed_form() {
         assert!((out.stiffness[3][3] / p.tilt_stiffness - 1.0).abs() < 1e-9);
         for ball in &out.balls {
             assert!((ball.q_inner / p.ball_load - 1.0).abs() < 1e-9);
-            assert!((ball.angle_inner - p.contact_angle).abs() < 1e-9);
-            assert!((ball.angle_outer - p.contact_angle).abs() < 1e-9);
+            assert!((ball.angle_inner() - p.contact_angle).abs() < 1e-9);
+            assert!((ball.angle_outer() - p.contact_angle).abs() < 1e-9);
         }
         // radial force and moments vanish by symmetry (Z >= 3)
         for i in 1..5 {
@@ -206,11 +206,11 @@ fn centrifugal_force_turns_contact_angles_and_softens_radially() {
         let out = eval(&b, [10e-6, 0.0, 0.0, 0.0, 0.0], op(n, 0.0), &[]);
         let ball = out.balls[0];
         if let Some((ai, ao)) = last {
-            assert!(ball.angle_inner > ai && ball.angle_outer < ao, "{n}: {ball:?}");
+            assert!(ball.angle_inner() > ai && ball.angle_outer() < ao, "{n}: {ball:?}");
         }
         assert!(out.stiffness[1][1] < last_kyy, "{n}: {}", out.stiffness[1][1]);
         last_kyy = out.stiffness[1][1];
-        last = Some((ball.angle_inner, ball.angle_outer));
+        last = Some((ball.angle_inner(), ball.angle_outer()));
         assert!(ball.q_outer > ball.q_inner || n == 0.0);
     }
 }
@@ -312,7 +312,7 @@ fn unloaded_balls_carry_zero_load_without_nan() {
         if speed > 0.0 {
             // the centrifugal force holds the ball on the outer race
             let (fc, _) = b.ball_loads(rpm(speed));
-            assert!((out.balls[0].q_outer * out.balls[0].angle_outer.cos() / fc - 1.0).abs() < 0.05);
+            assert!((out.balls[0].q_outer * out.balls[0].angle_outer().cos() / fc - 1.0).abs() < 0.05);
         } else {
             assert_eq!(out.balls[0].q_outer, 0.0);
         }
@@ -783,7 +783,7 @@ fn pulled_apart_rings_carry_no_load() {
     let t = &catalogue_like_types()[2];
     let b = Bearing::new(t, 1.0, RaceControl::Both).unwrap();
     let out = eval(&b, [-20e-6, 0.0, 0.0, 0.0, 0.0], op(0.0, 0.0), &[]);
-    assert!(out.force[0] < 0.0 && out.balls[0].angle_inner < 0.0, "{:?}", out.balls[0]);
+    assert!(out.force[0] < 0.0 && out.balls[0].angle_inner() < 0.0, "{:?}", out.balls[0]);
 }
 
 #[test]
@@ -925,7 +925,7 @@ fn tangent_is_consistent_on_the_tapered_raceway_edge() {
     let a0 = b.a0();
     let delta = [-0.45 * a0, 30e-6, 4e-6, 1e-5, -2e-5];
     let out = eval(&b, delta, op(0.0, 0.13), &[]);
-    let tapered = out.balls.iter().filter(|x| x.q_inner > 0.0 && x.angle_inner < -5f64.to_radians()).count();
+    let tapered = out.balls.iter().filter(|x| x.q_inner > 0.0 && x.angle_inner() < -5f64.to_radians()).count();
     assert!(tapered > 0, "{:?}", out.balls);
     for speed in [0.0, 8000.0] {
         let w = fd_check(&b, delta, op(speed, 0.13), &[]);
@@ -980,10 +980,10 @@ fn reference_difference(
         dq = dq.max((x.q_inner - r[0]).abs() / qscale).max((x.q_outer - r[1]).abs() / qscale);
         // an unloaded contact's angle is that of wherever the ball was left
         if r[0] > 0.0 {
-            da = da.max((x.angle_inner - r[2]).abs());
+            da = da.max((x.angle_inner() - r[2]).abs());
         }
         if r[1] > 0.0 {
-            da = da.max((x.angle_outer - r[3]).abs());
+            da = da.max((x.angle_outer() - r[3]).abs());
         }
     }
     [df, dk, dq, da]

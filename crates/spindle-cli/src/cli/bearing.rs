@@ -367,8 +367,8 @@ pub fn report(args: &Args) -> anyhow::Result<BearingReport> {
                 azimuth: b.azimuth,
                 q_inner: b.q_inner,
                 q_outer: b.q_outer,
-                angle_inner: b.angle_inner,
-                angle_outer: b.angle_outer,
+                angle_inner: b.angle_inner(),
+                angle_outer: b.angle_outer(),
             })
             .collect(),
         operating_contact_angle_rad: op_angle,
