@@ -25,14 +25,16 @@ pub(crate) fn lu_in_place(a: &mut [f64], m: usize, piv: &mut [usize]) -> Result<
             }
         }
         let inv = 1.0 / a[k + k * m];
-        for i in k + 1..m {
-            a[i + k * m] *= inv;
-        }
-        for j in k + 1..m {
-            let akj = a[k + j * m];
+        a[k * m + k + 1..(k + 1) * m].iter_mut().for_each(|v| *v *= inv);
+        // the trailing columns less column k's multipliers, on slices (no bounds
+        // checks in the inner loop; the same operations in the same order)
+        let (left, right) = a.split_at_mut((k + 1) * m);
+        let lk = &left[k * m + k + 1..];
+        for col in right.chunks_exact_mut(m) {
+            let akj = col[k];
             if akj != 0.0 {
-                for i in k + 1..m {
-                    a[i + j * m] -= a[i + k * m] * akj;
+                for (x, l) in col[k + 1..].iter_mut().zip(lk) {
+                    *x -= l * akj;
                 }
             }
         }
@@ -46,18 +48,20 @@ pub(crate) fn lu_solve(a: &[f64], m: usize, piv: &[usize], b: &mut [f64]) {
         b.swap(k, piv[k]);
     }
     for j in 0..m {
-        let bj = b[j];
+        let (head, tail) = b.split_at_mut(j + 1);
+        let bj = head[j];
         if bj != 0.0 {
-            for i in j + 1..m {
-                b[i] -= a[i + j * m] * bj;
+            for (x, l) in tail.iter_mut().zip(&a[j * m + j + 1..(j + 1) * m]) {
+                *x -= l * bj;
             }
         }
     }
     for j in (0..m).rev() {
-        b[j] /= a[j + j * m];
-        let bj = b[j];
-        for i in 0..j {
-            b[i] -= a[i + j * m] * bj;
+        let (head, tail) = b.split_at_mut(j);
+        tail[0] /= a[j + j * m];
+        let bj = tail[0];
+        for (x, u) in head.iter_mut().zip(&a[j * m..j * m + j]) {
+            *x -= u * bj;
         }
     }
 }

@@ -154,10 +154,12 @@ impl OutputMap {
     pub fn eval(&self, st: &ModalState, out: &mut [f64]) {
         assert_eq!(out.len(), self.k);
         assert_eq!(st.q.len(), self.n2);
+        // R_q q by faer's dot kernels (the rows of R_q are the columns of its column-major
+        // transpose; a sequential sum of 2r products is latency-bound), then the short rows
+        product_t(&self.rq, self.n2, self.k, &st.q, out);
         for (i, o) in out.iter_mut().enumerate() {
             let dot = |row: &[f64], x: &[f64]| row.iter().zip(x).map(|(a, b)| a * b).sum::<f64>();
-            *o = dot(&self.rq[i * self.n2..(i + 1) * self.n2], &st.q)
-                + dot(&self.rf[i * self.m..(i + 1) * self.m], &st.f_nl)
+            *o += dot(&self.rf[i * self.m..(i + 1) * self.m], &st.f_nl)
                 + dot(&self.ru[i * self.p..(i + 1) * self.p], &st.f_ext);
         }
     }
