@@ -4,7 +4,9 @@
 //! recurrence; and with the dense step map, `ReducedStep::StepMap`) and on the full
 //! 540-DOF model, preparing a run (static preloaded equilibrium, reduction or
 //! factorisation, steady-state start), and 20 000 steps of a linear 200-DOF spindle
-//! (`fe_core::testing::spindle_like(39)` at 10 000 rpm with 2 % Rayleigh-like damping).
+//! (`fe_core::testing::spindle_like(39)` at 10 000 rpm with 2 % Rayleigh-like damping)
+//! with the sparse integrator and with the diagonalised recurrence
+//! (`newmark::ModalIntegrator`).
 //!
 //! Steps per second = 1 / (time per step); the real-time factor at dt = 10 us is
 //! 1e-5 s x steps per second. `cargo xtask bench` reads the estimates into its table.
@@ -16,7 +18,7 @@ use std::path::{Path, PathBuf};
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use fe_core::sparse::add;
-use newmark::{Integrator, NewmarkParams, NewtonOptions, NoNonlinearity, Selection};
+use newmark::{Integrator, ModalIntegrator, NewmarkParams, NewtonOptions, NoNonlinearity, Output, Selection};
 use spindle_dynamics::catalogue::Catalogue;
 use spindle_dynamics::simulate::{CaseSpec, ReducedStep, RunOptions, Simulation};
 
@@ -92,6 +94,55 @@ fn bench_linear(c: &mut Criterion) {
                 &mut NoNonlinearity,
                 |s| {
                     black_box(s.x[nose_y]);
+                    ControlFlow::Continue(())
+                },
+            );
+            black_box(stats.expect("run"))
+        })
+    });
+    // The same run on the diagonalised recurrence of the step map (the reduced spindle
+    // model's integrator): the nose forces as two load patterns, the nose displacement
+    // read through an output row. The eigen-decomposition of the 400 x 400 step map is
+    // the preparation (measured apart), outside the run's measurement as the
+    // factorisation is above.
+    let mut loads = faer::Mat::<f64>::zeros(n, 2);
+    loads[(nose_y, 0)] = 1.0;
+    loads[(nose_z, 1)] = 1.0;
+    let (md, cd, kd) = (lin.m.to_dense(), cmat.to_dense(), lin.k.to_dense());
+    let prepare = || {
+        ModalIntegrator::new(
+            md.as_ref(),
+            cd.as_ref(),
+            kd.as_ref(),
+            loads.as_ref(),
+            Selection::empty(n),
+            1e-5,
+            NewmarkParams::average_acceleration(),
+            NewtonOptions::default(),
+        )
+        .expect("modal integrator")
+    };
+    g.bench_function("spindle_200dof_modal_prepare", |b| b.iter(prepare));
+    let mut modal = prepare();
+    let rows = modal.output_map(&[Output::Displacement(nose_y)]).expect("output row");
+    let mst0 = modal.initial_state(&zero, &zero, 0.0, &[0.0, 0.0], &mut NoNonlinearity).expect("state");
+    g.bench_function("spindle_200dof_20000_steps_modal", |b| {
+        b.iter(|| {
+            let mut st = mst0.clone();
+            let mut out = [0.0];
+            let w = 1000.0 * std::f64::consts::PI / 30.0;
+            let stats = modal.run(
+                &mut st,
+                20_000,
+                2,
+                |t, u| {
+                    u[0] = 300.0 * (w * t).cos();
+                    u[1] = 300.0 * (w * t).sin();
+                },
+                &mut NoNonlinearity,
+                |s| {
+                    rows.eval(s, &mut out);
+                    black_box(out[0]);
                     ControlFlow::Continue(())
                 },
             );
