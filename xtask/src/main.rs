@@ -19,7 +19,7 @@ fn project_root() -> PathBuf {
 
 fn usage() -> ExitCode {
     eprintln!(
-        "usage: cargo xtask validate [--quick] [--only GROUP] [--out DIR]\n       cargo xtask bench [--no-criterion] [--runs N] [CRITERION ARGS...]\n       cargo xtask bench-sweep [--runs N] [--duration S]"
+        "usage: cargo xtask validate [--quick] [--only GROUP] [--out DIR]\n       cargo xtask bench [--no-criterion] [--runs N] [CRITERION ARGS...]\n       cargo xtask bench-sweep [--runs N] [--duration S] [--bin BIN] [--baseline BIN]"
     );
     ExitCode::from(2)
 }

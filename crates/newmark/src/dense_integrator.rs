@@ -43,6 +43,7 @@ fn first_non_finite(x: &[f64]) -> bool {
 /// This is algebraically the same step as the sparse integrator's (`x0 = K_hat^{-1}
 /// F_hat`, with `F_hat` expanded); only the round-off differs. No allocation per step;
 /// deterministic (sequential loops in a fixed order).
+#[derive(Clone)]
 pub struct DenseIntegrator {
     r: usize,
     p: usize,

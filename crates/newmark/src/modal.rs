@@ -164,6 +164,7 @@ impl OutputMap {
 }
 
 /// A dense LU factorisation with partial pivoting, sequential.
+#[derive(Clone)]
 struct Lu {
     lu: Mat<f64>,
     fwd: Vec<usize>,
@@ -334,6 +335,7 @@ fn condition(w: &Mat<f64>, lu: &Lu) -> f64 {
 /// A step is `2 (2r m) + 2r p + O(r)` multiply-adds plus the condensed Newton; no
 /// allocation; deterministic (sequential loops in a fixed order). The states are
 /// [`ModalState`]s; [`OutputMap`] reads coordinates from them.
+#[derive(Clone)]
 pub struct ModalIntegrator {
     r: usize,
     p: usize,

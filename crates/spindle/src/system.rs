@@ -32,6 +32,7 @@ use crate::model::{BearingModel, DEFAULT_SLEEVE_MASS, DEFAULT_SLEEVE_RADIAL_STIF
 const SLEEVE_TILT_PER_RADIAL: f64 = 0.045 * 0.045 / 12.0;
 
 /// How a bearing's force is computed.
+#[derive(Clone)]
 pub enum BearingLaw {
     /// A linear spring (the model's `linear` stiffnesses).
     Linear(Box<Coupling5>),
@@ -40,6 +41,7 @@ pub enum BearingLaw {
 }
 
 /// One bearing placed in the FE system.
+#[derive(Clone)]
 pub struct BearingSlot {
     /// Name in the model.
     pub name: String,
@@ -62,6 +64,7 @@ pub struct BearingSlot {
 }
 
 /// The sleeve of a constant-force preload.
+#[derive(Clone)]
 pub struct PreloadSleeve {
     /// Set name.
     pub name: String,
@@ -90,6 +93,7 @@ pub struct StaticState {
 }
 
 /// The assembled spindle.
+#[derive(Clone)]
 pub struct SpindleSystem {
     /// The model.
     pub model: Model,

@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use spindle_dynamics::catalogue::Catalogue;
+use spindle_dynamics::simulate::{CaseSpec, RunOptions, Simulation, write_outputs};
 use spindle_dynamics::sweep::{Cell, RunConfig, Shard, Status, Sweep, merge, read_parquet, run_sweep};
 
 fn data() -> PathBuf {
@@ -262,5 +263,70 @@ values = [1e-3, 1e-3, 5e-2, 1e-3]
     assert_eq!(again.skipped, 1, "only case 3 was complete");
     assert_eq!(again.ran, 3);
     assert_eq!(std::fs::read(out.join("manifest.csv")).unwrap(), manifest);
+    std::fs::remove_dir_all(out).unwrap();
+}
+
+/// The summary without its wall-time fields (`run_time_s`, `real_time_factor`), which
+/// differ run to run; every other field must be equal to the bit (the JSON reader
+/// round-trips doubles exactly).
+fn summary_without_timing(path: &Path) -> serde_json::Value {
+    let mut v: serde_json::Value = serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap();
+    let o = v.as_object_mut().unwrap();
+    assert!(o.remove("run_time_s").is_some() && o.remove("real_time_factor").is_some());
+    v
+}
+
+/// Cases at the same speed share their preparation (two speeds: two preparations for
+/// twelve cases), and every case of the sweep equals the same case prepared alone by
+/// `Simulation::new` from its `inputs/<id>/case.toml`, byte for byte (signals.csv,
+/// signals.npy; the summary but for its wall times), with per-case defects, unbalance
+/// forces and phases, cage phase and noise.
+#[test]
+fn shared_preparation_is_bit_identical_to_cases_run_alone() {
+    let text = r#"
+base = "cases/outer-1mm.toml"
+combine = "grid"
+set = { duration = 0.003, cage_phase_deg = 7.0, "noise.snr_db" = 20.0, "noise.seed" = 5 }
+[[axes]]
+field = "speed_rpm"
+values = [1000.0, 2500.0]
+[[axes]]
+field = "defects[0].length"
+values = [0.5e-3, 2e-3]
+[[axes]]
+field = "unbalance[0].force"
+values = [100.0, 300.0, 600.0]
+"#;
+    let s = parse(text).unwrap();
+    assert_eq!(s.cases.len(), 12);
+    let out = tmp("shared");
+    let o = run(&s, &out, 2, Shard::default());
+    assert_eq!(o.failed, 0, "{:?}", o.rows.iter().filter_map(|r| r.error.as_ref()).next());
+    assert_eq!(o.shared_preparations, 2, "one preparation per speed");
+    let alone = out.join("alone");
+    for c in &s.cases {
+        let case_path = out.join("inputs").join(&c.id).join("case.toml");
+        let case = CaseSpec::load(&case_path).unwrap();
+        let resp = Simulation::new(&case, &case_path, &Catalogue::builtin(), &RunOptions::default())
+            .unwrap()
+            .run(None)
+            .unwrap();
+        let dir = alone.join(&c.id);
+        write_outputs(&resp, &dir).unwrap();
+        let shared = out.join("cases").join(&c.id);
+        for f in ["signals.csv", "signals.npy"] {
+            assert!(
+                std::fs::read(dir.join(f)).unwrap() == std::fs::read(shared.join(f)).unwrap(),
+                "case {}: {f}",
+                c.index
+            );
+        }
+        assert_eq!(
+            summary_without_timing(&dir.join("summary.json")),
+            summary_without_timing(&shared.join("summary.json")),
+            "case {}",
+            c.index
+        );
+    }
     std::fs::remove_dir_all(out).unwrap();
 }

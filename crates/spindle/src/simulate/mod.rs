@@ -32,8 +32,7 @@ use std::cell::OnceCell;
 use newmark::{DenseIntegrator, Integrator, ModalIntegrator, ModalState, Output, OutputMap, State};
 
 use crate::catalogue::Catalogue;
-use crate::error::{Context, Result};
-use crate::model::Model;
+use crate::error::{Context, Error, Result};
 use crate::system::{BearingLaw, SpindleSystem};
 
 mod case;
@@ -41,6 +40,7 @@ mod forces;
 mod output;
 mod prepare;
 pub mod reduced;
+pub mod shared;
 
 pub use case::{CaseSpec, DEFAULT_DEFECT_DEPTH, DefectSpec, OutputSpec, UnbalanceSpec};
 pub use forces::BearingForces;
@@ -49,6 +49,7 @@ pub use output::{
 };
 use prepare::Quantity;
 pub use reduced::ReducedBasis;
+pub use shared::{Prepared, SharedKey};
 
 /// Smallest time step accepted (s): 1 ns. Below it `K dt^2 / M` of the lowest flexible
 /// modes of a spindle (100 Hz and up) falls to ~1e-13, a thousand round-offs: the
@@ -240,80 +241,81 @@ impl Simulation {
     /// Prepares a case: `case_path` locates the model file (relative paths are relative
     /// to it).
     ///
-    /// Phases ([`prepare`]): the time grid, the case's points on the model, the system,
-    /// the defects, the static state, the warnings, the damping fit, the linear
-    /// structure, the start state, the output columns, the integrator (full or reduced,
-    /// [`RunOptions::full`]) and its initial state.
+    /// Phases ([`prepare`]): the shared part ([`Prepared::new`]: the time grid, the
+    /// case's points on the model, the system, the static state, the low modes, the
+    /// damping fit, the linear structure, the reduced model and its integrator), then
+    /// the per-case part ([`Simulation::from_prepared`]: the defects, the warnings, the
+    /// start state, the output columns, the integrator's initial state). Of two faults
+    /// of a case, one in the shared part is reported first.
     pub fn new(case: &CaseSpec, case_path: &Path, catalogue: &Catalogue, opts: &RunOptions) -> Result<Simulation> {
+        let prepared = Prepared::new(case, case_path, catalogue, opts)?;
+        Simulation::from_prepared(&prepared, case, case_path, opts)
+    }
+
+    /// Prepares a case on a shared preparation ([`shared`]): the per-case phases (the
+    /// time grid, the case's points, the defects, the warnings, the unbalance forces, the
+    /// start state, the output columns, the bearing nonlinearity with its cages) and a
+    /// copy of the integrator. The same run as [`Simulation::new`], bit for bit.
+    ///
+    /// Refused when `case` and `opts` do not match the preparation ([`Prepared::admits`]).
+    pub fn from_prepared(p: &Prepared, case: &CaseSpec, case_path: &Path, opts: &RunOptions) -> Result<Simulation> {
         let model_path = prepare::model_path(case, case_path);
-        let mut model = Model::load(&model_path)?;
-        if let Some(s) = case.spin_direction {
-            model.spec.spin_direction = s;
+        let text = std::fs::read_to_string(&model_path).map_err(|e| Error::io("reading", &model_path, e))?;
+        if SharedKey::of(case, &text, opts) != p.key {
+            return Err(Error::Input(format!(
+                "case `{}`: its model, speed, time step, outputs, unbalance points or options differ from the shared preparation's",
+                case.name
+            )));
         }
         let grid = prepare::time_grid(case, opts)?;
-        let (probes, unb_points) = prepare::case_points(&model, case)?;
-        let extra: Vec<_> = probes.iter().map(|p| p.at).chain(unb_points.iter().map(|u| u.0)).collect();
-        let mut sys = SpindleSystem::build(&model, catalogue, &extra)?;
-        sys.check_speed(case.speed_rpm, "speed_rpm")?;
-        let omega = sys.omega_from_rpm(case.speed_rpm);
-        let (s_dir, w_abs) = (model.spec.spin_direction.sign(), omega.abs());
-        let defects = prepare::defects(&sys, case)?;
+        if !p.admits_steps(grid.nsteps, opts) {
+            return Err(Error::Input(format!(
+                "case `{}`: duration / dt = {} steps changes the reduced model's step choice of the shared preparation",
+                case.name, grid.nsteps
+            )));
+        }
+        let sys = &p.sys;
+        let (probes, unb_points) = prepare::case_points(&sys.model, case)?;
+        let (omega, s_dir, w_abs) = (p.omega, p.s_dir, p.w_abs);
+        let defects = prepare::defects(sys, case)?;
         let hist: Vec<usize> = (case.stiffness_history.iter().enumerate())
-            .map(|(i, n)| prepare::bearing_index(&sys, n, &format!("stiffness_history[{i}]")))
+            .map(|(i, n)| prepare::bearing_index(sys, n, &format!("stiffness_history[{i}]")))
             .collect::<Result<_>>()?;
-        let unbalance = unbalance_loads(&sys, case, &unb_points, w_abs)?;
-
-        let st = sys.solve_static(omega)?;
-        let mats = sys.fe.assemble()?;
-        let lin_t = mats.at_speed(omega, model.spec.centrifugal_softening); // with bearing tangents
-        let modes0 = prepare::low_modes(&sys, &mats.at_speed(0.0, false))?;
-        let warnings = prepare::warnings(&sys, &modes0, case, &grid, omega)?;
-        let (alpha, beta, fit) = prepare::rayleigh(&sys, &modes0)?;
-        let structure = prepare::structure(&mut sys, &lin_t, omega, (alpha, beta))?;
-        let f_pre = sys.static_load();
-        let (x0, v0) = prepare::start_state(&st, &lin_t, (alpha, beta), &unbalance, s_dir, w_abs)?;
-        let (columns, mut taps) = prepare::columns(&sys, case, &probes, &hist, grid.nsteps / case.decimation)?;
+        let unbalance = unbalance_loads(sys, case, &unb_points, w_abs)?;
+        let warnings = prepare::warnings(sys, &p.modes0, case, &grid, omega)?;
+        let (alpha, beta, fit) = p.fit;
+        let (x0, v0) = prepare::start_state(&p.st, &p.lin_t, (alpha, beta), &unbalance, s_dir, w_abs)?;
+        let (columns, mut taps) = prepare::columns(sys, case, &probes, &hist, grid.nsteps / case.decimation)?;
 
         let run = RunInfo { case, model_path: &model_path, grid: &grid, s_dir, w_abs };
-        let mut summary = summary(&run, &sys, &st, (alpha, beta, fit), &columns, &defects, &hist, warnings);
+        let mut summary = summary(&run, sys, &p.st, (alpha, beta, fit), &columns, &defects, &hist, warnings);
         let m_dim = 5 * sys.bearings.len();
         let n = sys.n_dof();
         let cage_phase = case.cage_phase_deg.to_radians();
         // the engine and its start: the full state, or its reduced coordinates
-        let (pending, q0, qv0, f0) = if opts.full {
-            let integ = prepare::integrator(&sys, &structure, grid.dt, case.hht_alpha)?;
-            let mut f0 = vec![0.0; n];
-            fill_force(&f_pre, &unbalance, s_dir, w_abs, 0.0, &mut f0);
-            (Pending::Full(Box::new(integ)), x0, v0, f0)
-        } else {
-            let outputs: Vec<usize> = taps.iter().map(|t| t.0).collect();
-            // the preload springs' DOFs join the boundary, not every DOF the weight loads:
-            // gravity is projected like any interior load (reduced::build)
-            let boundary = reduced::boundary(&sys, &unbalance, &outputs, &sys.preload_load());
-            let rm = reduced::build(
-                &sys,
-                &structure,
-                &boundary,
-                &f_pre,
-                &unbalance,
-                (grid.dt, case.decimation),
-                case.hht_alpha,
-                (opts.reduced_modes, opts.reduced_step, grid.nsteps),
-            )?;
-            for t in &mut taps {
-                // the outputs are boundary DOFs (reduced::boundary), hence coordinates
-                t.0 = rm.cb.boundary_coordinate(t.0).ok_or_else(|| {
-                    crate::error::Error::Solve(format!("output DOF {} is not a reduced coordinate", t.0))
-                })?;
+        let (pending, q0, qv0, f0) = match &p.reduced {
+            None => {
+                let integ = prepare::integrator(sys, &p.structure, grid.dt, case.hht_alpha)?;
+                let mut f0 = vec![0.0; n];
+                fill_force(&p.f_pre, &unbalance, s_dir, w_abs, 0.0, &mut f0);
+                (Pending::Full(Box::new(integ)), x0, v0, f0)
             }
-            let q0 = rm.cb.reduce_state(&structure.lin.m, &x0)?;
-            let qv0 = rm.cb.reduce_state(&structure.lin.m, &v0)?;
-            let mut u0 = vec![0.0; rm.integ.n_loads()];
-            reduced::fill_amplitudes(&unbalance, s_dir, w_abs, 0.0, &mut u0);
-            summary.reduced_basis = Some(rm.info);
-            (Pending::Reduced(rm.integ), q0, qv0, u0)
+            Some(rm) => {
+                for t in &mut taps {
+                    // the outputs are boundary DOFs (reduced::boundary), hence coordinates
+                    t.0 = rm.cb.boundary_coordinate(t.0).ok_or_else(|| {
+                        crate::error::Error::Solve(format!("output DOF {} is not a reduced coordinate", t.0))
+                    })?;
+                }
+                let q0 = rm.cb.reduce_state(&p.structure.lin.m, &x0)?;
+                let qv0 = rm.cb.reduce_state(&p.structure.lin.m, &v0)?;
+                let mut u0 = vec![0.0; rm.integ.n_loads()];
+                reduced::fill_amplitudes(&unbalance, s_dir, w_abs, 0.0, &mut u0);
+                summary.reduced_basis = Some(rm.info.clone());
+                (Pending::Reduced(Prepared::reduced_integrator(rm)), q0, qv0, u0)
+            }
         };
-        let mut nl = BearingForces::new(sys, omega, cage_phase, defects);
+        let mut nl = BearingForces::new(sys.clone(), omega, cage_phase, defects);
         if let Some(slip) = &case.slip {
             nl.set_slip(slip, cage_phase, grid.nsteps as f64 * grid.dt);
         }
@@ -321,7 +323,7 @@ impl Simulation {
         Ok(Simulation {
             engine,
             nl,
-            f_pre,
+            f_pre: p.f_pre.clone(),
             unbalance,
             s_dir,
             w_abs,

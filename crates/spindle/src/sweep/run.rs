@@ -10,8 +10,10 @@
 //!   rerun skips complete cases and redoes the others (partial or failed);
 //! * `manifest.parquet`, `manifest.csv` (or `manifest-I-of-N.*` for shard `I/N`).
 
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
 
 use rayon::prelude::*;
 
@@ -20,7 +22,7 @@ use super::spec::{DiagnosisSpec, Sweep, SweepCase};
 use crate::catalogue::Catalogue;
 use crate::error::{Error, Result};
 use crate::model::Model;
-use crate::simulate::{CaseSpec, OUTPUT_FILES, Response, RunOptions, Simulation, write_outputs};
+use crate::simulate::{CaseSpec, OUTPUT_FILES, Prepared, Response, RunOptions, SharedKey, Simulation, write_outputs};
 
 /// Which cases this run takes: every `count`-th case from `index` (0-based).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -99,6 +101,9 @@ pub struct SweepOutcome {
     pub skipped: usize,
     /// Failed.
     pub failed: usize,
+    /// Shared preparations made ([`crate::simulate::shared`]): one per group of cases
+    /// with the same model, speed and time grid that ran.
+    pub shared_preparations: usize,
 }
 
 fn engine(cfg: &RunConfig) -> &'static str {
@@ -126,12 +131,21 @@ pub fn run_sweep(
         mine.iter().copied().filter(|c| first_of_id.insert(c.id.clone(), c.index).is_none()).collect();
     let (finished, failed, skipped) = (AtomicUsize::new(0), AtomicUsize::new(0), AtomicUsize::new(0));
     let total = distinct.len();
+    let opts = run_options(cfg);
+    let mut groups: HashMap<SharedKey, Arc<Group>> = HashMap::new();
+    let case_groups: Vec<Arc<Group>> = (distinct.iter())
+        .map(|c| {
+            let g = groups.entry(SharedKey::of(&c.case, &c.model_toml, &opts)).or_default();
+            g.cases.fetch_add(1, Ordering::Relaxed);
+            g.clone()
+        })
+        .collect();
     let work = || {
-        distinct
-            .par_iter()
+        (distinct.par_iter().zip(&case_groups))
             .with_max_len(1)
-            .map(|c| {
-                let (row, was_skipped) = run_case(&sweep.diagnosis, c, out, catalogue, cfg);
+            .map(|(c, g)| {
+                let (row, was_skipped) = run_case_shared(&sweep.diagnosis, c, out, catalogue, cfg, Some(g));
+                g.finished();
                 let f = failed.fetch_add(usize::from(row.status == Status::Failed), Ordering::Relaxed)
                     + usize::from(row.status == Status::Failed);
                 let s = skipped.fetch_add(usize::from(was_skipped), Ordering::Relaxed) + usize::from(was_skipped);
@@ -146,6 +160,7 @@ pub fn run_sweep(
         .build()
         .map_err(|e| Error::Solve(format!("starting {} worker threads: {e}", cfg.jobs)))?;
     let done = pool.install(work);
+    let shared_preparations = groups.values().filter(|g| g.made.load(Ordering::Relaxed)).count();
     let by_id: std::collections::HashMap<&str, &ManifestRow> = done.iter().map(|r| (r.id.as_str(), r)).collect();
     let rows: Vec<ManifestRow> = mine
         .iter()
@@ -158,7 +173,14 @@ pub fn run_sweep(
     let manifest = super::manifest::write_manifest(sweep, &rows, out, cfg.shard)?;
     let n_failed = rows.iter().filter(|r| r.status == Status::Failed).count();
     let n_skipped = skipped.load(Ordering::Relaxed);
-    Ok(SweepOutcome { ran: total - n_skipped, skipped: n_skipped, failed: n_failed, rows, manifest })
+    Ok(SweepOutcome {
+        ran: total - n_skipped,
+        skipped: n_skipped,
+        failed: n_failed,
+        rows,
+        manifest,
+        shared_preparations,
+    })
 }
 
 /// Runs one case unless it is complete (see the module documentation): its row, and
@@ -170,9 +192,70 @@ pub fn run_case(
     catalogue: &Catalogue,
     cfg: &RunConfig,
 ) -> (ManifestRow, bool) {
+    run_case_shared(diagnosis, c, out, catalogue, cfg, None)
+}
+
+fn run_case_shared(
+    diagnosis: &DiagnosisSpec,
+    c: &SweepCase,
+    out: &Path,
+    catalogue: &Catalogue,
+    cfg: &RunConfig,
+    group: Option<&Group>,
+) -> (ManifestRow, bool) {
     match complete_row(out, c, cfg) {
         Some(r) => (r, true),
-        None => (run_one(diagnosis, c, out, catalogue, cfg), false),
+        None => (run_one_shared(diagnosis, c, out, catalogue, cfg, group), false),
+    }
+}
+
+/// The run options of a sweep's cases.
+fn run_options(cfg: &RunConfig) -> RunOptions {
+    RunOptions { full: cfg.full, ..Default::default() }
+}
+
+/// The cases of a sweep with one [`SharedKey`]: the shared preparation, made by the
+/// first of them to run and released when the last one is finished.
+#[derive(Default)]
+struct Group {
+    prepared: Mutex<Slot>,
+    /// Cases of the group not finished yet.
+    cases: AtomicUsize,
+    /// Whether the preparation was made.
+    made: std::sync::atomic::AtomicBool,
+}
+
+#[derive(Default)]
+enum Slot {
+    /// Not prepared yet.
+    #[default]
+    Empty,
+    Ready(Arc<Prepared>),
+    /// The preparation failed (each case then prepares alone and reports its own error),
+    /// or every case is finished.
+    Unavailable,
+}
+
+impl Group {
+    /// The shared preparation, made by `prepare` if it is the first call.
+    fn get(&self, prepare: impl FnOnce() -> Option<Prepared>) -> Option<Arc<Prepared>> {
+        // a worker that panicked holding the lock left the slot as it was: still valid
+        let mut slot = self.prepared.lock().unwrap_or_else(|e| e.into_inner());
+        if matches!(*slot, Slot::Empty) {
+            *slot = prepare().map_or(Slot::Unavailable, |p| Slot::Ready(Arc::new(p)));
+            self.made.store(matches!(*slot, Slot::Ready(_)), Ordering::Relaxed);
+        }
+        match &*slot {
+            Slot::Ready(p) => Some(p.clone()),
+            _ => None,
+        }
+    }
+
+    /// One case of the group is finished; the last one releases the preparation.
+    fn finished(&self) {
+        if self.cases.fetch_sub(1, Ordering::AcqRel) == 1 {
+            *self.prepared.lock().unwrap_or_else(|e| e.into_inner()) = Slot::Unavailable;
+        }
     }
 }
 
@@ -193,9 +276,20 @@ pub fn run_one(
     catalogue: &Catalogue,
     cfg: &RunConfig,
 ) -> ManifestRow {
+    run_one_shared(diagnosis, c, out, catalogue, cfg, None)
+}
+
+fn run_one_shared(
+    diagnosis: &DiagnosisSpec,
+    c: &SweepCase,
+    out: &Path,
+    catalogue: &Catalogue,
+    cfg: &RunConfig,
+    group: Option<&Group>,
+) -> ManifestRow {
     let mut row = ManifestRow::new(c, engine(cfg));
     let t0 = std::time::Instant::now();
-    match simulate_case(diagnosis, c, out, catalogue, cfg) {
+    match simulate_case(diagnosis, c, out, catalogue, cfg, group) {
         Ok((resp, files, diag_result)) => {
             row.status = Status::Ok;
             row.files = files;
@@ -230,6 +324,7 @@ fn simulate_case(
     out: &Path,
     catalogue: &Catalogue,
     cfg: &RunConfig,
+    group: Option<&Group>,
 ) -> Result<CaseResult> {
     let inputs = out.join("inputs").join(&c.id);
     std::fs::create_dir_all(&inputs).map_err(|e| Error::io("creating", &inputs, e))?;
@@ -237,8 +332,17 @@ fn simulate_case(
     let case_path = inputs.join("case.toml");
     write_atomic(&case_path, c.case_toml.as_bytes())?;
     let case = CaseSpec::parse(&c.case_toml, &case_path.display().to_string())?;
-    let opts = RunOptions { full: cfg.full, ..Default::default() };
-    let resp = Simulation::new(&case, &case_path, catalogue, &opts)?.run(None)?;
+    let opts = run_options(cfg);
+    // the group's preparation if this case may use it (the same run, bit for bit), else
+    // its own
+    let shared = group
+        .and_then(|g| g.get(|| Prepared::new(&case, &case_path, catalogue, &opts).ok()))
+        .filter(|p| p.admits(&case, &opts, &c.model_toml));
+    let sim = match shared {
+        Some(p) => Simulation::from_prepared(&p, &case, &case_path, &opts)?,
+        None => Simulation::new(&case, &case_path, catalogue, &opts)?,
+    };
+    let resp = sim.run(None)?;
     let dir = out.join("cases").join(&c.id);
     write_outputs(&resp, &dir)?;
     let mut files: Vec<String> = OUTPUT_FILES.iter().map(|f| format!("cases/{}/{f}", c.id)).collect();
