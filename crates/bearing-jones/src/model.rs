@@ -236,6 +236,7 @@ pub struct Bearing {
 /// predicted), and the ball pitch angles' sines and cosines. Structure of arrays, one
 /// entry per ball.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct BearingState {
     /// Ball centre `X` (m) of the last solution.
     x: Vec<[f64; 2]>,

@@ -36,7 +36,8 @@ fn first_non_finite(x: &[f64]) -> bool {
 /// The condensed compliance `S` (m x m, column-major), the HHT weight `s`, and every
 /// m-vector and m x m buffer of the Newton iteration (no allocation per step).
 #[derive(Clone, Debug)]
-pub(crate) struct Condensed {
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Condensed {
     pub(crate) m: usize,
     pub(crate) s: f64,
     /// `S = T K_hat^{-1} T^T`, column-major m x m.
@@ -69,7 +70,27 @@ pub(crate) struct Condensed {
     n_departures: usize,
 }
 
+/// The condensed Newton's state of an integrator ([`crate::Integrator::newton_history`]):
+/// serialisable with the `serde` feature, opaque otherwise.
+pub type NewtonHistory = Condensed;
+
 impl Condensed {
+    /// Replaces this state by `h`, taken from an integrator of the same system.
+    pub(crate) fn restore(&mut self, h: Condensed) -> Result<(), crate::NewmarkError> {
+        if h.m != self.m {
+            return Err(crate::NewmarkError::Dimension { what: "newton history", expected: self.m, got: h.m });
+        }
+        if h.s.to_bits() != self.s.to_bits() || h.s_mat != self.s_mat {
+            return Err(crate::NewmarkError::InvalidParameter {
+                name: "newton history",
+                value: h.s,
+                reason: "taken from an integrator of another system (its condensed matrix differs)",
+            });
+        }
+        *self = h;
+        Ok(())
+    }
+
     pub(crate) fn new(s_mat: Vec<f64>, m: usize, s: f64) -> Self {
         debug_assert_eq!(s_mat.len(), m * m);
         let mm = m * m;

@@ -5,7 +5,7 @@
 
 use std::ops::ControlFlow;
 
-use crate::condensed::Condensed;
+use crate::condensed::{Condensed, NewtonHistory};
 use faer::linalg::matmul::matmul;
 use faer::{Accum, MatMut, MatRef, Par};
 
@@ -236,6 +236,17 @@ impl DenseIntegrator {
     /// Time step (s).
     pub fn dt(&self) -> f64 {
         self.dt
+    }
+    /// The condensed Newton's state carried from one step to the next (its predictor's
+    /// history), for checkpoints: with the [`State`], what a run restarted on a fresh
+    /// integrator needs to continue bit for bit.
+    pub fn newton_history(&self) -> &NewtonHistory {
+        &self.cn
+    }
+    /// Restores a [`Self::newton_history`]; refused unless it was taken from an
+    /// integrator of the same system (the same condensed matrix, to the bit).
+    pub fn set_newton_history(&mut self, h: NewtonHistory) -> Result<(), NewmarkError> {
+        self.cn.restore(h)
     }
     /// Scheme parameters.
     pub fn params(&self) -> NewmarkParams {

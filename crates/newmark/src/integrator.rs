@@ -8,7 +8,7 @@ use faer::sparse::linalg::lu::{LuRef, NumericLu, SymbolicLu, factorize_symbolic_
 use faer::sparse::{SparseColMat, Triplet};
 use faer::{Conj, MatMut, Par, Side};
 
-use crate::condensed::Condensed;
+use crate::condensed::{Condensed, NewtonHistory};
 use crate::dense::{gemv, norm2};
 use crate::sparse::{Csc, Csc3};
 use crate::{NewmarkError, NewmarkParams, NewtonOptions, Nonlinearity, Selection};
@@ -16,6 +16,7 @@ use crate::{NewmarkError, NewmarkParams, NewtonOptions, Nonlinearity, Selection}
 /// The state at time `t`: displacements, velocities, accelerations and the nonlinear
 /// DOFs with their force and Jacobian.
 #[derive(Clone, Debug)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct State {
     /// Time (s).
     pub t: f64,
@@ -198,6 +199,17 @@ impl Integrator {
     /// Time step (s).
     pub fn dt(&self) -> f64 {
         self.dt
+    }
+    /// The condensed Newton's state carried from one step to the next (its predictor's
+    /// history), for checkpoints: with the [`State`], what a run restarted on a fresh
+    /// integrator needs to continue bit for bit.
+    pub fn newton_history(&self) -> &NewtonHistory {
+        &self.cn
+    }
+    /// Restores a [`Self::newton_history`]; refused unless it was taken from an
+    /// integrator of the same system (the same condensed matrix, to the bit).
+    pub fn set_newton_history(&mut self, h: NewtonHistory) -> Result<(), NewmarkError> {
+        self.cn.restore(h)
     }
     /// Scheme parameters.
     pub fn params(&self) -> NewmarkParams {

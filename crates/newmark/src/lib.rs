@@ -75,6 +75,7 @@ mod selection;
 mod sparse;
 pub mod testing;
 
+pub use condensed::NewtonHistory;
 pub use dense_integrator::DenseIntegrator;
 pub use error::NewmarkError;
 pub use integrator::{Integrator, RunStats, State, StepInfo};

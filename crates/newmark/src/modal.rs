@@ -57,7 +57,7 @@ use faer::linalg::matmul::matmul;
 use faer::perm::PermRef;
 use faer::{Accum, Mat, MatMut, MatRef, Par};
 
-use crate::condensed::Condensed;
+use crate::condensed::{Condensed, NewtonHistory};
 use crate::dense::norm2;
 use crate::{NewmarkError, NewmarkParams, NewtonOptions, Nonlinearity, RunStats, Selection, State, StepInfo};
 
@@ -95,6 +95,7 @@ pub enum Output {
 /// DOFs with their force and Jacobian. The physical coordinates are read through an
 /// [`OutputMap`] (a few of them, per step) or [`ModalIntegrator::physical_state`] (all).
 #[derive(Clone, Debug)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct ModalState {
     /// Time (s).
     pub t: f64,
@@ -626,6 +627,17 @@ impl ModalIntegrator {
     /// Time step (s).
     pub fn dt(&self) -> f64 {
         self.dt
+    }
+    /// The condensed Newton's state carried from one step to the next (its predictor's
+    /// history), for checkpoints: with the [`State`], what a run restarted on a fresh
+    /// integrator needs to continue bit for bit.
+    pub fn newton_history(&self) -> &NewtonHistory {
+        &self.cn
+    }
+    /// Restores a [`Self::newton_history`]; refused unless it was taken from an
+    /// integrator of the same system (the same condensed matrix, to the bit).
+    pub fn set_newton_history(&mut self, h: NewtonHistory) -> Result<(), NewmarkError> {
+        self.cn.restore(h)
     }
     /// The estimated condition number of the eigenvector matrix (see the module docs).
     pub fn condition(&self) -> f64 {

@@ -565,6 +565,24 @@ impl SpindleSystem {
         }
     }
 
+    /// The per-bearing warm-start states of the Jones solves (`None` for a linear
+    /// bearing), for checkpoints.
+    pub fn bearing_states(&self) -> &[Option<BearingState>] {
+        &self.states
+    }
+
+    /// Restores [`SpindleSystem::bearing_states`] taken from this system (one per
+    /// bearing, a state for each Jones bearing; the evaluation checks its ball count).
+    pub fn set_bearing_states(&mut self, states: Vec<Option<BearingState>>) -> Result<()> {
+        let fits = states.len() == self.states.len()
+            && (states.iter().zip(&self.states)).all(|(a, b)| a.is_some() == b.is_some());
+        if !fits {
+            return Err(solve!("bearing states: they do not fit the model's {} bearings", self.states.len()));
+        }
+        self.states = states;
+        Ok(())
+    }
+
     /// A fresh output buffer for bearing `b`.
     pub fn bearing_output(&self, b: usize) -> BearingOutput {
         match &self.bearings[b].law {

@@ -4,7 +4,9 @@
 use std::path::{Path, PathBuf};
 
 use spindle_dynamics::catalogue::Catalogue;
-use spindle_dynamics::simulate::{CaseSpec, RunOptions, Simulation, write_outputs};
+use spindle_dynamics::simulate::{
+    CaseSpec, Checkpointing, Hook, ReducedStep, Response, Resume, RunOptions, Simulation, write_outputs,
+};
 use spindle_dynamics::sweep::{Cell, RunConfig, Shard, Status, Sweep, merge, read_parquet, run_sweep};
 
 fn data() -> PathBuf {
@@ -329,4 +331,82 @@ values = [100.0, 300.0, 600.0]
         );
     }
     std::fs::remove_dir_all(out).unwrap();
+}
+
+/// The outputs of a run as the files `spindle simulate` writes, for a byte comparison
+/// (the summary without its wall times).
+fn files_of(resp: &Response, dir: &Path) -> (Vec<u8>, Vec<u8>, serde_json::Value) {
+    write_outputs(resp, dir).unwrap();
+    (
+        std::fs::read(dir.join("signals.csv")).unwrap(),
+        std::fs::read(dir.join("signals.npy")).unwrap(),
+        summary_without_timing(&dir.join("summary.json")),
+    )
+}
+
+/// A run stopped by the hook right after saving a checkpoint at step 337 (of 1000),
+/// dropped, and resumed on a freshly prepared run from the file, ends with the outputs
+/// of the uninterrupted run, byte for byte: on the full model, the reduced model's step
+/// map and its modal recurrence, with two defects, noise and cage slip (the
+/// `outer-inner-measured` case). A checkpoint under another tag, or corrupted, is
+/// ignored and leaves the run at step 0.
+#[test]
+fn checkpoint_resumes_bit_identically() {
+    let case_path = data().join("cases/outer-inner-measured.toml");
+    let case = CaseSpec::load(&case_path).unwrap();
+    let dir = tmp("checkpoint");
+    std::fs::create_dir_all(&dir).unwrap();
+    let opts = |full, step| RunOptions { duration: Some(0.01), full, reduced_step: step, ..Default::default() };
+    let new = |o: &RunOptions| Simulation::new(&case, &case_path, &Catalogue::builtin(), o).unwrap();
+    for (name, full, step) in [
+        ("full", true, ReducedStep::Auto),
+        ("step-map", false, ReducedStep::StepMap),
+        ("modal", false, ReducedStep::Modal),
+    ] {
+        let o = opts(full, step);
+        let clean = new(&o).run(None).unwrap();
+        let path = dir.join(format!("{name}.bin"));
+        let ck = Checkpointing {
+            path: path.clone(),
+            tag: format!("test {name}"),
+            every_s: f64::INFINITY,
+            hook: Some(Box::new(|n| if n == 337 { Hook::SaveAndStop } else { Hook::Continue })),
+        };
+        assert!(new(&o).run_checkpointed(None, ck).unwrap().is_none(), "{name}: stopped by the hook");
+
+        let mut resumed = new(&o);
+        assert_eq!(resumed.resume(&path, &format!("test {name}")).unwrap(), Resume::Resumed(337), "{name}");
+        assert_eq!(resumed.steps_done(), 337);
+        let resumed = resumed.run(None).unwrap();
+        assert_eq!(clean.summary.steps, resumed.summary.steps);
+        assert_eq!(clean.summary.newton_iterations, resumed.summary.newton_iterations, "{name}");
+        let (a, b) = (
+            files_of(&clean, &dir.join(format!("{name}-clean"))),
+            files_of(&resumed, &dir.join(format!("{name}-resumed"))),
+        );
+        assert!(a.0 == b.0, "{name}: signals.csv differs");
+        assert!(a.1 == b.1, "{name}: signals.npy differs");
+        assert_eq!(a.2, b.2, "{name}: summary.json differs");
+
+        // foreign and corrupt checkpoints are ignored, the run untouched
+        let mut other = new(&o);
+        match other.resume(&path, "another case").unwrap() {
+            Resume::Ignored(why) => assert!(why.contains("another run"), "{why}"),
+            r => panic!("{name}: a foreign checkpoint was used: {r:?}"),
+        }
+        assert_eq!(other.steps_done(), 0);
+        let mut bytes = std::fs::read(&path).unwrap();
+        let k = bytes.len() / 2;
+        bytes[k] ^= 0x40;
+        std::fs::write(&path, &bytes).unwrap();
+        match other.resume(&path, &format!("test {name}")).unwrap() {
+            Resume::Ignored(why) => assert!(why.contains("corrupt"), "{why}"),
+            r => panic!("{name}: a corrupt checkpoint was used: {r:?}"),
+        }
+        assert_eq!(other.steps_done(), 0);
+        std::fs::write(&path, b"SPNDLCKP\x09").unwrap();
+        assert!(matches!(other.resume(&path, "x").unwrap(), Resume::Ignored(_)));
+        assert_eq!(other.resume(&dir.join("none.bin"), "x").unwrap(), Resume::Absent);
+    }
+    std::fs::remove_dir_all(dir).unwrap();
 }

@@ -1,4 +1,4 @@
-//! `spindle sweep SWEEP.toml --out DIR [--jobs N] [--shard I/N] [--yes] [--quiet]` and
+//! `spindle sweep SWEEP.toml --out DIR [--jobs N] [--shard I/N] [--checkpoint-every S] [--yes] [--quiet]` and
 //! `spindle sweep merge DIR... [--out DIR]`.
 
 use std::io::{IsTerminal, Write};
@@ -8,7 +8,8 @@ use anyhow::{Result, bail};
 use serde::Serialize;
 
 use super::common::load_catalogue;
-use spindle_dynamics::sweep::{Progress, RunConfig, Shard, Sweep, merge, run_sweep};
+use spindle_dynamics::simulate::DEFAULT_CHECKPOINT_EVERY_S;
+use spindle_dynamics::sweep::{Progress, RunConfig, Shard, Sweep, merge, run_sweep_checkpointed};
 
 /// A sweep integrating more time steps than this needs `--yes` (2e7 steps: 100 cases
 /// of 0.2 s at dt = 10 us, some tens of core-minutes).
@@ -65,6 +66,10 @@ pub struct RunArgs {
     /// Integrate the full FE model instead of the reduced-order model.
     #[arg(long)]
     pub full: bool,
+    /// Wall time between two checkpoints of a running case (s; 0: none), in
+    /// DIR/checkpoints/<id>.bin: a killed sweep resumes its cases where they were.
+    #[arg(long, value_name = "SECONDS", default_value_t = DEFAULT_CHECKPOINT_EVERY_S)]
+    pub checkpoint_every: f64,
     /// Extra bearing catalogue (TOML).
     #[arg(long)]
     pub catalogue: Option<PathBuf>,
@@ -93,6 +98,10 @@ pub struct SweepReport {
     pub skipped: usize,
     /// Failed.
     pub failed: usize,
+    /// Resumed from a checkpoint.
+    pub resumed: usize,
+    /// Warnings (checkpoints not used).
+    pub warnings: Vec<String>,
     /// The failed cases: id and error.
     pub failures: Vec<(String, String)>,
     /// Manifest files.
@@ -107,6 +116,10 @@ pub fn report(args: &RunArgs) -> Result<SweepReport> {
 fn execute(args: &RunArgs, progress: &(dyn Fn(Progress) + Sync)) -> Result<SweepReport> {
     let (Some(path), Some(out)) = (&args.sweep, &args.out) else { bail!("give the sweep file and --out DIR") };
     let shard: Shard = args.shard.parse().map_err(anyhow::Error::msg)?;
+    let every = args.checkpoint_every;
+    if !(every.is_finite() && every >= 0.0) {
+        bail!("--checkpoint-every {every}: give a number of seconds >= 0 (0: no checkpoints)");
+    }
     let sweep = Sweep::load(path)?;
     let steps = sweep.total_steps();
     if steps > MAX_UNCONFIRMED_STEPS && !args.yes {
@@ -119,7 +132,7 @@ fn execute(args: &RunArgs, progress: &(dyn Fn(Progress) + Sync)) -> Result<Sweep
     }
     let cat = load_catalogue(args.catalogue.as_deref())?;
     let cfg = RunConfig { jobs: args.jobs, shard, full: args.full };
-    let o = run_sweep(&sweep, out, &cat, &cfg, progress)?;
+    let o = run_sweep_checkpointed(&sweep, out, &cat, &cfg, every, progress)?;
     let failures = (o.rows.iter().filter(|r| r.error.is_some()))
         .map(|r| (r.id.clone(), r.error.clone().unwrap_or_default()))
         .collect();
@@ -131,6 +144,8 @@ fn execute(args: &RunArgs, progress: &(dyn Fn(Progress) + Sync)) -> Result<Sweep
         ran: o.ran,
         skipped: o.skipped,
         failed: o.failed,
+        resumed: o.resumed,
+        warnings: o.warnings,
         failures,
         manifest: o.manifest,
     })
@@ -176,6 +191,9 @@ pub fn run(args: Args) -> Result<()> {
     if let Some(b) = bar {
         b.finish_and_clear();
     }
+    for w in &r.warnings {
+        eprintln!("warning: {w}");
+    }
     let mut w = super::common::stdout();
     if args.json {
         writeln!(w, "{}", serde_json::to_string_pretty(&r)?)?;
@@ -183,12 +201,13 @@ pub fn run(args: Args) -> Result<()> {
     }
     writeln!(
         w,
-        "{}: {} of {} cases (shard {}): {} run, {} complete before, {} failed",
+        "{}: {} of {} cases (shard {}): {} run ({} resumed from a checkpoint), {} complete before, {} failed",
         if r.sweep.is_empty() { "sweep" } else { &r.sweep },
         r.shard_cases,
         r.cases,
         r.shard,
         r.ran,
+        r.resumed,
         r.skipped,
         r.failed
     )?;

@@ -76,6 +76,11 @@ impl BearingForces {
     pub fn system(&self) -> &SpindleSystem {
         &self.sys
     }
+
+    /// The spindle system, to restore its bearings' warm starts from a checkpoint.
+    pub fn system_mut(&mut self) -> &mut SpindleSystem {
+        &mut self.sys
+    }
 }
 
 impl Nonlinearity for BearingForces {

@@ -36,6 +36,7 @@ use crate::error::{Context, Error, Result};
 use crate::system::{BearingLaw, SpindleSystem};
 
 mod case;
+mod checkpoint;
 mod forces;
 mod output;
 mod prepare;
@@ -43,6 +44,7 @@ pub mod reduced;
 pub mod shared;
 
 pub use case::{CaseSpec, DEFAULT_DEFECT_DEPTH, DefectSpec, OutputSpec, UnbalanceSpec};
+pub use checkpoint::{CHECKPOINT_VERSION, Checkpointing, DEFAULT_CHECKPOINT_EVERY_S, Hook, Resume};
 pub use forces::BearingForces;
 pub use output::{
     OUTPUT_FILES, Response, Summary, WriteHook, npy_bytes, recover_outputs, write_outputs, write_outputs_with,
@@ -457,6 +459,12 @@ impl Simulation {
             }
         }
         self.run_time += t0.elapsed().as_secs_f64();
+        self.finish()
+    }
+
+    /// The outputs of a run whose steps are all taken: the noise applied, the counters
+    /// in the summary.
+    fn finish(mut self) -> Result<Response> {
         if let Some(noise) = self.summary.noise.clone() {
             // t, then (disp, vel, acc) per probe, then the bearing columns
             let mut kinds = vec![0u8];

@@ -19,5 +19,5 @@ pub mod run;
 pub mod spec;
 
 pub use manifest::{Cell, Kind, ManifestRow, Status, Table, merge, read_parquet};
-pub use run::{Progress, RunConfig, Shard, SweepOutcome, run_case, run_one, run_sweep};
+pub use run::{Progress, RunConfig, Shard, SweepOutcome, run_case, run_one, run_sweep, run_sweep_checkpointed};
 pub use spec::{Axis, Combine, DiagnosisSpec, Domain, Sweep, SweepCase};

@@ -22,7 +22,10 @@ use super::spec::{DiagnosisSpec, Sweep, SweepCase};
 use crate::catalogue::Catalogue;
 use crate::error::{Error, Result};
 use crate::model::Model;
-use crate::simulate::{CaseSpec, OUTPUT_FILES, Prepared, Response, RunOptions, SharedKey, Simulation, write_outputs};
+use crate::simulate::{
+    CaseSpec, Checkpointing, DEFAULT_CHECKPOINT_EVERY_S, OUTPUT_FILES, Prepared, Response, Resume, RunOptions,
+    SharedKey, Simulation, write_outputs,
+};
 
 /// Which cases this run takes: every `count`-th case from `index` (0-based).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -101,6 +104,10 @@ pub struct SweepOutcome {
     pub skipped: usize,
     /// Failed.
     pub failed: usize,
+    /// Cases resumed from a checkpoint (`checkpoints/<id>.bin`).
+    pub resumed: usize,
+    /// Warnings: checkpoints not used (stale, foreign or corrupt), each case once.
+    pub warnings: Vec<String>,
     /// Shared preparations made ([`crate::simulate::shared`]): one per group of cases
     /// with the same model, speed and time grid that ran.
     pub shared_preparations: usize,
@@ -110,7 +117,8 @@ fn engine(cfg: &RunConfig) -> &'static str {
     if cfg.full { "full" } else { "reduced" }
 }
 
-/// Runs the shard's cases of `sweep` into `out` and writes its manifest.
+/// Runs the shard's cases of `sweep` into `out` and writes its manifest, with a
+/// checkpoint of each running case every [`DEFAULT_CHECKPOINT_EVERY_S`] seconds.
 ///
 /// Cases with the same id (a random sample may draw one twice) run once. Each case is
 /// sequential and deterministic, so the rows do not depend on `jobs` or the shard.
@@ -121,7 +129,26 @@ pub fn run_sweep(
     cfg: &RunConfig,
     progress: &(dyn Fn(Progress) + Sync),
 ) -> Result<SweepOutcome> {
-    for d in ["inputs", "cases", "rows"] {
+    run_sweep_checkpointed(sweep, out, catalogue, cfg, DEFAULT_CHECKPOINT_EVERY_S, progress)
+}
+
+/// [`run_sweep`] with a checkpoint of each running case every `checkpoint_every_s`
+/// seconds of wall time (`0`: none) into `checkpoints/<id>.bin`; a case with a valid
+/// checkpoint resumes from it, bit-identical to an uninterrupted run.
+pub fn run_sweep_checkpointed(
+    sweep: &Sweep,
+    out: &Path,
+    catalogue: &Catalogue,
+    cfg: &RunConfig,
+    checkpoint_every_s: f64,
+    progress: &(dyn Fn(Progress) + Sync),
+) -> Result<SweepOutcome> {
+    if !(checkpoint_every_s.is_finite() && checkpoint_every_s >= 0.0) {
+        return Err(Error::Input(format!(
+            "checkpoint interval = {checkpoint_every_s} s must be finite and >= 0 (0: no checkpoints)"
+        )));
+    }
+    for d in ["inputs", "cases", "rows", "checkpoints"] {
         let p = out.join(d);
         std::fs::create_dir_all(&p).map_err(|e| Error::io("creating", &p, e))?;
     }
@@ -144,14 +171,15 @@ pub fn run_sweep(
         (distinct.par_iter().zip(&case_groups))
             .with_max_len(1)
             .map(|(c, g)| {
-                let (row, was_skipped) = run_case_shared(&sweep.diagnosis, c, out, catalogue, cfg, Some(g));
+                let ctx = CaseContext { group: Some(g), checkpoint_every_s };
+                let (row, was_skipped, notes) = run_case_shared(&sweep.diagnosis, c, out, catalogue, cfg, &ctx);
                 g.finished();
                 let f = failed.fetch_add(usize::from(row.status == Status::Failed), Ordering::Relaxed)
                     + usize::from(row.status == Status::Failed);
                 let s = skipped.fetch_add(usize::from(was_skipped), Ordering::Relaxed) + usize::from(was_skipped);
                 let n = finished.fetch_add(1, Ordering::Relaxed) + 1;
                 progress(Progress { finished: n, failed: f, skipped: s, total });
-                row
+                (row, notes)
             })
             .collect::<Vec<_>>()
     };
@@ -159,7 +187,9 @@ pub fn run_sweep(
         .num_threads(cfg.jobs)
         .build()
         .map_err(|e| Error::Solve(format!("starting {} worker threads: {e}", cfg.jobs)))?;
-    let done = pool.install(work);
+    let (done, notes): (Vec<ManifestRow>, Vec<CaseNotes>) = pool.install(work).into_iter().unzip();
+    let resumed = notes.iter().filter(|n| n.resumed).count();
+    let warnings: Vec<String> = notes.into_iter().flat_map(|n| n.warnings).collect();
     let shared_preparations = groups.values().filter(|g| g.made.load(Ordering::Relaxed)).count();
     let by_id: std::collections::HashMap<&str, &ManifestRow> = done.iter().map(|r| (r.id.as_str(), r)).collect();
     let rows: Vec<ManifestRow> = mine
@@ -179,6 +209,8 @@ pub fn run_sweep(
         failed: n_failed,
         rows,
         manifest,
+        resumed,
+        warnings,
         shared_preparations,
     })
 }
@@ -192,7 +224,28 @@ pub fn run_case(
     catalogue: &Catalogue,
     cfg: &RunConfig,
 ) -> (ManifestRow, bool) {
-    run_case_shared(diagnosis, c, out, catalogue, cfg, None)
+    let (row, skipped, _) = run_case_shared(diagnosis, c, out, catalogue, cfg, &CaseContext::default());
+    (row, skipped)
+}
+
+/// How a case runs besides its configuration: the shared preparation of its group, the
+/// checkpoint interval.
+struct CaseContext<'a> {
+    group: Option<&'a Group>,
+    checkpoint_every_s: f64,
+}
+
+impl Default for CaseContext<'_> {
+    fn default() -> Self {
+        CaseContext { group: None, checkpoint_every_s: DEFAULT_CHECKPOINT_EVERY_S }
+    }
+}
+
+/// What a run of a case reports besides its row.
+#[derive(Default)]
+struct CaseNotes {
+    resumed: bool,
+    warnings: Vec<String>,
 }
 
 fn run_case_shared(
@@ -201,11 +254,14 @@ fn run_case_shared(
     out: &Path,
     catalogue: &Catalogue,
     cfg: &RunConfig,
-    group: Option<&Group>,
-) -> (ManifestRow, bool) {
+    ctx: &CaseContext,
+) -> (ManifestRow, bool, CaseNotes) {
     match complete_row(out, c, cfg) {
-        Some(r) => (r, true),
-        None => (run_one_shared(diagnosis, c, out, catalogue, cfg, group), false),
+        Some(r) => (r, true, CaseNotes::default()),
+        None => {
+            let (row, notes) = run_one_shared(diagnosis, c, out, catalogue, cfg, ctx);
+            (row, false, notes)
+        }
     }
 }
 
@@ -276,7 +332,7 @@ pub fn run_one(
     catalogue: &Catalogue,
     cfg: &RunConfig,
 ) -> ManifestRow {
-    run_one_shared(diagnosis, c, out, catalogue, cfg, None)
+    run_one_shared(diagnosis, c, out, catalogue, cfg, &CaseContext::default()).0
 }
 
 fn run_one_shared(
@@ -285,11 +341,12 @@ fn run_one_shared(
     out: &Path,
     catalogue: &Catalogue,
     cfg: &RunConfig,
-    group: Option<&Group>,
-) -> ManifestRow {
+    ctx: &CaseContext,
+) -> (ManifestRow, CaseNotes) {
     let mut row = ManifestRow::new(c, engine(cfg));
+    let mut notes = CaseNotes::default();
     let t0 = std::time::Instant::now();
-    match simulate_case(diagnosis, c, out, catalogue, cfg, group) {
+    match simulate_case(diagnosis, c, out, catalogue, cfg, ctx, &mut notes) {
         Ok((resp, files, diag_result)) => {
             row.status = Status::Ok;
             row.files = files;
@@ -313,7 +370,15 @@ fn run_one_shared(
         row.status = Status::Failed;
         row.error = Some(e.to_string());
     }
-    row
+    // the row is written: the case is finished (complete or failed), its checkpoint
+    // is of no further use
+    let _ = std::fs::remove_file(checkpoint_path(out, c));
+    (row, notes)
+}
+
+/// The checkpoint file of a case.
+fn checkpoint_path(out: &Path, c: &SweepCase) -> PathBuf {
+    out.join("checkpoints").join(format!("{}.bin", c.id))
 }
 
 type CaseResult = (Response, Vec<String>, Result<(Features, Diagnosed)>);
@@ -324,7 +389,8 @@ fn simulate_case(
     out: &Path,
     catalogue: &Catalogue,
     cfg: &RunConfig,
-    group: Option<&Group>,
+    ctx: &CaseContext,
+    notes: &mut CaseNotes,
 ) -> Result<CaseResult> {
     let inputs = out.join("inputs").join(&c.id);
     std::fs::create_dir_all(&inputs).map_err(|e| Error::io("creating", &inputs, e))?;
@@ -335,14 +401,32 @@ fn simulate_case(
     let opts = run_options(cfg);
     // the group's preparation if this case may use it (the same run, bit for bit), else
     // its own
-    let shared = group
+    let shared = (ctx.group)
         .and_then(|g| g.get(|| Prepared::new(&case, &case_path, catalogue, &opts).ok()))
         .filter(|p| p.admits(&case, &opts, &c.model_toml));
-    let sim = match shared {
+    let mut sim = match shared {
         Some(p) => Simulation::from_prepared(&p, &case, &case_path, &opts)?,
         None => Simulation::new(&case, &case_path, catalogue, &opts)?,
     };
-    let resp = sim.run(None)?;
+    let resp = if ctx.checkpoint_every_s > 0.0 {
+        let path = checkpoint_path(out, c);
+        // the id is a hash of the case and the model; the engine and the program's
+        // version decide the rest of the run
+        let tag = format!("case {} engine {} spindle-dynamics {}", c.id, engine(cfg), env!("CARGO_PKG_VERSION"));
+        match sim.resume(&path, &tag)? {
+            Resume::Resumed(_) => notes.resumed = true,
+            Resume::Absent => {}
+            Resume::Ignored(why) => notes.warnings.push(format!(
+                "case {}: checkpoint {} not used ({why}); the case restarts",
+                c.id,
+                path.display()
+            )),
+        }
+        let ck = Checkpointing { path, tag, every_s: ctx.checkpoint_every_s, hook: None };
+        sim.run_checkpointed(None, ck)?.ok_or_else(|| Error::Solve("the run stopped before its end".into()))?
+    } else {
+        sim.run(None)?
+    };
     let dir = out.join("cases").join(&c.id);
     write_outputs(&resp, &dir)?;
     let mut files: Vec<String> = OUTPUT_FILES.iter().map(|f| format!("cases/{}/{f}", c.id)).collect();
