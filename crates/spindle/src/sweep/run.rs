@@ -8,7 +8,13 @@
 //! * `rows/<id>.json`: the case's manifest row, written (atomically) last. A case is
 //!   complete when its row says `ok` for the same engine and its output files exist; a
 //!   rerun skips complete cases and redoes the others (partial or failed);
+//! * `checkpoints/<id>.bin`: the state of a running case
+//!   ([`crate::simulate::Simulation::save_checkpoint`]), saved every few seconds of wall
+//!   time and removed once its row is written; a rerun resumes the case from it;
 //! * `manifest.parquet`, `manifest.csv` (or `manifest-I-of-N.*` for shard `I/N`).
+//!
+//! Cases with the same [`SharedKey`] share one [`Prepared`] (made by the first of them
+//! to run, released after the last): the same computation as each case prepared alone.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
