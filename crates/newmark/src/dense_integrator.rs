@@ -5,7 +5,7 @@
 
 use std::ops::ControlFlow;
 
-use crate::condensed::Condensed;
+use crate::condensed::{Condensed, NewtonHistory};
 use faer::linalg::matmul::matmul;
 use faer::{Accum, MatMut, MatRef, Par};
 
@@ -43,6 +43,7 @@ fn first_non_finite(x: &[f64]) -> bool {
 /// This is algebraically the same step as the sparse integrator's (`x0 = K_hat^{-1}
 /// F_hat`, with `F_hat` expanded); only the round-off differs. No allocation per step;
 /// deterministic (sequential loops in a fixed order).
+#[derive(Clone)]
 pub struct DenseIntegrator {
     r: usize,
     p: usize,
@@ -235,6 +236,17 @@ impl DenseIntegrator {
     /// Time step (s).
     pub fn dt(&self) -> f64 {
         self.dt
+    }
+    /// The condensed Newton's state carried from one step to the next (its predictor's
+    /// history), for checkpoints: with the [`State`], what a run restarted on a fresh
+    /// integrator needs to continue bit for bit.
+    pub fn newton_history(&self) -> &NewtonHistory {
+        &self.cn
+    }
+    /// Restores a [`Self::newton_history`]; refused unless it was taken from an
+    /// integrator of the same system (the same condensed matrix, to the bit).
+    pub fn set_newton_history(&mut self, h: NewtonHistory) -> Result<(), NewmarkError> {
+        self.cn.restore(h)
     }
     /// Scheme parameters.
     pub fn params(&self) -> NewmarkParams {

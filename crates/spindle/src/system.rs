@@ -32,6 +32,7 @@ use crate::model::{BearingModel, DEFAULT_SLEEVE_MASS, DEFAULT_SLEEVE_RADIAL_STIF
 const SLEEVE_TILT_PER_RADIAL: f64 = 0.045 * 0.045 / 12.0;
 
 /// How a bearing's force is computed.
+#[derive(Clone)]
 pub enum BearingLaw {
     /// A linear spring (the model's `linear` stiffnesses).
     Linear(Box<Coupling5>),
@@ -40,6 +41,7 @@ pub enum BearingLaw {
 }
 
 /// One bearing placed in the FE system.
+#[derive(Clone)]
 pub struct BearingSlot {
     /// Name in the model.
     pub name: String,
@@ -62,6 +64,7 @@ pub struct BearingSlot {
 }
 
 /// The sleeve of a constant-force preload.
+#[derive(Clone)]
 pub struct PreloadSleeve {
     /// Set name.
     pub name: String,
@@ -90,6 +93,7 @@ pub struct StaticState {
 }
 
 /// The assembled spindle.
+#[derive(Clone)]
 pub struct SpindleSystem {
     /// The model.
     pub model: Model,
@@ -559,6 +563,24 @@ impl SpindleSystem {
             // build() gives every Jones bearing its state
             (BearingLaw::Jones(_), None) => Err(solve!("bearing `{}`: no solver state", slot.name)),
         }
+    }
+
+    /// The per-bearing warm-start states of the Jones solves (`None` for a linear
+    /// bearing), for checkpoints.
+    pub fn bearing_states(&self) -> &[Option<BearingState>] {
+        &self.states
+    }
+
+    /// Restores [`SpindleSystem::bearing_states`] taken from this system (one per
+    /// bearing, a state for each Jones bearing; the evaluation checks its ball count).
+    pub fn set_bearing_states(&mut self, states: Vec<Option<BearingState>>) -> Result<()> {
+        let fits = states.len() == self.states.len()
+            && (states.iter().zip(&self.states)).all(|(a, b)| a.is_some() == b.is_some());
+        if !fits {
+            return Err(solve!("bearing states: they do not fit the model's {} bearings", self.states.len()));
+        }
+        self.states = states;
+        Ok(())
     }
 
     /// A fresh output buffer for bearing `b`.

@@ -8,10 +8,18 @@
 //! * `rows/<id>.json`: the case's manifest row, written (atomically) last. A case is
 //!   complete when its row says `ok` for the same engine and its output files exist; a
 //!   rerun skips complete cases and redoes the others (partial or failed);
+//! * `checkpoints/<id>.bin`: the state of a running case
+//!   ([`crate::simulate::Simulation::save_checkpoint`]), saved every few seconds of wall
+//!   time and removed once its row is written; a rerun resumes the case from it;
 //! * `manifest.parquet`, `manifest.csv` (or `manifest-I-of-N.*` for shard `I/N`).
+//!
+//! Cases with the same [`SharedKey`] share one [`Prepared`] (made by the first of them
+//! to run, released after the last): the same computation as each case prepared alone.
 
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
 
 use rayon::prelude::*;
 
@@ -20,7 +28,10 @@ use super::spec::{DiagnosisSpec, Sweep, SweepCase};
 use crate::catalogue::Catalogue;
 use crate::error::{Error, Result};
 use crate::model::Model;
-use crate::simulate::{CaseSpec, OUTPUT_FILES, Response, RunOptions, Simulation, write_outputs};
+use crate::simulate::{
+    CaseSpec, Checkpointing, DEFAULT_CHECKPOINT_EVERY_S, OUTPUT_FILES, Prepared, Response, Resume, RunOptions,
+    SharedKey, Simulation, write_outputs,
+};
 
 /// Which cases this run takes: every `count`-th case from `index` (0-based).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -99,13 +110,21 @@ pub struct SweepOutcome {
     pub skipped: usize,
     /// Failed.
     pub failed: usize,
+    /// Cases resumed from a checkpoint (`checkpoints/<id>.bin`).
+    pub resumed: usize,
+    /// Warnings: checkpoints not used (stale, foreign or corrupt), each case once.
+    pub warnings: Vec<String>,
+    /// Shared preparations made ([`crate::simulate::shared`]): one per group of cases
+    /// with the same model, speed and time grid that ran.
+    pub shared_preparations: usize,
 }
 
 fn engine(cfg: &RunConfig) -> &'static str {
     if cfg.full { "full" } else { "reduced" }
 }
 
-/// Runs the shard's cases of `sweep` into `out` and writes its manifest.
+/// Runs the shard's cases of `sweep` into `out` and writes its manifest, with a
+/// checkpoint of each running case every [`DEFAULT_CHECKPOINT_EVERY_S`] seconds.
 ///
 /// Cases with the same id (a random sample may draw one twice) run once. Each case is
 /// sequential and deterministic, so the rows do not depend on `jobs` or the shard.
@@ -116,7 +135,26 @@ pub fn run_sweep(
     cfg: &RunConfig,
     progress: &(dyn Fn(Progress) + Sync),
 ) -> Result<SweepOutcome> {
-    for d in ["inputs", "cases", "rows"] {
+    run_sweep_checkpointed(sweep, out, catalogue, cfg, DEFAULT_CHECKPOINT_EVERY_S, progress)
+}
+
+/// [`run_sweep`] with a checkpoint of each running case every `checkpoint_every_s`
+/// seconds of wall time (`0`: none) into `checkpoints/<id>.bin`; a case with a valid
+/// checkpoint resumes from it, bit-identical to an uninterrupted run.
+pub fn run_sweep_checkpointed(
+    sweep: &Sweep,
+    out: &Path,
+    catalogue: &Catalogue,
+    cfg: &RunConfig,
+    checkpoint_every_s: f64,
+    progress: &(dyn Fn(Progress) + Sync),
+) -> Result<SweepOutcome> {
+    if !(checkpoint_every_s.is_finite() && checkpoint_every_s >= 0.0) {
+        return Err(Error::Input(format!(
+            "checkpoint interval = {checkpoint_every_s} s must be finite and >= 0 (0: no checkpoints)"
+        )));
+    }
+    for d in ["inputs", "cases", "rows", "checkpoints"] {
         let p = out.join(d);
         std::fs::create_dir_all(&p).map_err(|e| Error::io("creating", &p, e))?;
     }
@@ -126,18 +164,28 @@ pub fn run_sweep(
         mine.iter().copied().filter(|c| first_of_id.insert(c.id.clone(), c.index).is_none()).collect();
     let (finished, failed, skipped) = (AtomicUsize::new(0), AtomicUsize::new(0), AtomicUsize::new(0));
     let total = distinct.len();
+    let opts = run_options(cfg);
+    let mut groups: HashMap<SharedKey, Arc<Group>> = HashMap::new();
+    let case_groups: Vec<Arc<Group>> = (distinct.iter())
+        .map(|c| {
+            let g = groups.entry(SharedKey::of(&c.case, &c.model_toml, &opts)).or_default();
+            g.cases.fetch_add(1, Ordering::Relaxed);
+            g.clone()
+        })
+        .collect();
     let work = || {
-        distinct
-            .par_iter()
+        (distinct.par_iter().zip(&case_groups))
             .with_max_len(1)
-            .map(|c| {
-                let (row, was_skipped) = run_case(&sweep.diagnosis, c, out, catalogue, cfg);
+            .map(|(c, g)| {
+                let ctx = CaseContext { group: Some(g), checkpoint_every_s };
+                let (row, was_skipped, notes) = run_case_shared(&sweep.diagnosis, c, out, catalogue, cfg, &ctx);
+                g.finished();
                 let f = failed.fetch_add(usize::from(row.status == Status::Failed), Ordering::Relaxed)
                     + usize::from(row.status == Status::Failed);
                 let s = skipped.fetch_add(usize::from(was_skipped), Ordering::Relaxed) + usize::from(was_skipped);
                 let n = finished.fetch_add(1, Ordering::Relaxed) + 1;
                 progress(Progress { finished: n, failed: f, skipped: s, total });
-                row
+                (row, notes)
             })
             .collect::<Vec<_>>()
     };
@@ -145,7 +193,10 @@ pub fn run_sweep(
         .num_threads(cfg.jobs)
         .build()
         .map_err(|e| Error::Solve(format!("starting {} worker threads: {e}", cfg.jobs)))?;
-    let done = pool.install(work);
+    let (done, notes): (Vec<ManifestRow>, Vec<CaseNotes>) = pool.install(work).into_iter().unzip();
+    let resumed = notes.iter().filter(|n| n.resumed).count();
+    let warnings: Vec<String> = notes.into_iter().flat_map(|n| n.warnings).collect();
+    let shared_preparations = groups.values().filter(|g| g.made.load(Ordering::Relaxed)).count();
     let by_id: std::collections::HashMap<&str, &ManifestRow> = done.iter().map(|r| (r.id.as_str(), r)).collect();
     let rows: Vec<ManifestRow> = mine
         .iter()
@@ -158,7 +209,16 @@ pub fn run_sweep(
     let manifest = super::manifest::write_manifest(sweep, &rows, out, cfg.shard)?;
     let n_failed = rows.iter().filter(|r| r.status == Status::Failed).count();
     let n_skipped = skipped.load(Ordering::Relaxed);
-    Ok(SweepOutcome { ran: total - n_skipped, skipped: n_skipped, failed: n_failed, rows, manifest })
+    Ok(SweepOutcome {
+        ran: total - n_skipped,
+        skipped: n_skipped,
+        failed: n_failed,
+        rows,
+        manifest,
+        resumed,
+        warnings,
+        shared_preparations,
+    })
 }
 
 /// Runs one case unless it is complete (see the module documentation): its row, and
@@ -170,9 +230,94 @@ pub fn run_case(
     catalogue: &Catalogue,
     cfg: &RunConfig,
 ) -> (ManifestRow, bool) {
+    let (row, skipped, _) = run_case_shared(diagnosis, c, out, catalogue, cfg, &CaseContext::default());
+    (row, skipped)
+}
+
+/// How a case runs besides its configuration: the shared preparation of its group, the
+/// checkpoint interval.
+struct CaseContext<'a> {
+    group: Option<&'a Group>,
+    checkpoint_every_s: f64,
+}
+
+impl Default for CaseContext<'_> {
+    fn default() -> Self {
+        CaseContext { group: None, checkpoint_every_s: DEFAULT_CHECKPOINT_EVERY_S }
+    }
+}
+
+/// What a run of a case reports besides its row.
+#[derive(Default)]
+struct CaseNotes {
+    resumed: bool,
+    warnings: Vec<String>,
+}
+
+fn run_case_shared(
+    diagnosis: &DiagnosisSpec,
+    c: &SweepCase,
+    out: &Path,
+    catalogue: &Catalogue,
+    cfg: &RunConfig,
+    ctx: &CaseContext,
+) -> (ManifestRow, bool, CaseNotes) {
     match complete_row(out, c, cfg) {
-        Some(r) => (r, true),
-        None => (run_one(diagnosis, c, out, catalogue, cfg), false),
+        Some(r) => (r, true, CaseNotes::default()),
+        None => {
+            let (row, notes) = run_one_shared(diagnosis, c, out, catalogue, cfg, ctx);
+            (row, false, notes)
+        }
+    }
+}
+
+/// The run options of a sweep's cases.
+fn run_options(cfg: &RunConfig) -> RunOptions {
+    RunOptions { full: cfg.full, ..Default::default() }
+}
+
+/// The cases of a sweep with one [`SharedKey`]: the shared preparation, made by the
+/// first of them to run and released when the last one is finished.
+#[derive(Default)]
+struct Group {
+    prepared: Mutex<Slot>,
+    /// Cases of the group not finished yet.
+    cases: AtomicUsize,
+    /// Whether the preparation was made.
+    made: std::sync::atomic::AtomicBool,
+}
+
+#[derive(Default)]
+enum Slot {
+    /// Not prepared yet.
+    #[default]
+    Empty,
+    Ready(Arc<Prepared>),
+    /// The preparation failed (each case then prepares alone and reports its own error),
+    /// or every case is finished.
+    Unavailable,
+}
+
+impl Group {
+    /// The shared preparation, made by `prepare` if it is the first call.
+    fn get(&self, prepare: impl FnOnce() -> Option<Prepared>) -> Option<Arc<Prepared>> {
+        // a worker that panicked holding the lock left the slot as it was: still valid
+        let mut slot = self.prepared.lock().unwrap_or_else(|e| e.into_inner());
+        if matches!(*slot, Slot::Empty) {
+            *slot = prepare().map_or(Slot::Unavailable, |p| Slot::Ready(Arc::new(p)));
+            self.made.store(matches!(*slot, Slot::Ready(_)), Ordering::Relaxed);
+        }
+        match &*slot {
+            Slot::Ready(p) => Some(p.clone()),
+            _ => None,
+        }
+    }
+
+    /// One case of the group is finished; the last one releases the preparation.
+    fn finished(&self) {
+        if self.cases.fetch_sub(1, Ordering::AcqRel) == 1 {
+            *self.prepared.lock().unwrap_or_else(|e| e.into_inner()) = Slot::Unavailable;
+        }
     }
 }
 
@@ -193,9 +338,21 @@ pub fn run_one(
     catalogue: &Catalogue,
     cfg: &RunConfig,
 ) -> ManifestRow {
+    run_one_shared(diagnosis, c, out, catalogue, cfg, &CaseContext::default()).0
+}
+
+fn run_one_shared(
+    diagnosis: &DiagnosisSpec,
+    c: &SweepCase,
+    out: &Path,
+    catalogue: &Catalogue,
+    cfg: &RunConfig,
+    ctx: &CaseContext,
+) -> (ManifestRow, CaseNotes) {
     let mut row = ManifestRow::new(c, engine(cfg));
+    let mut notes = CaseNotes::default();
     let t0 = std::time::Instant::now();
-    match simulate_case(diagnosis, c, out, catalogue, cfg) {
+    match simulate_case(diagnosis, c, out, catalogue, cfg, ctx, &mut notes) {
         Ok((resp, files, diag_result)) => {
             row.status = Status::Ok;
             row.files = files;
@@ -219,7 +376,15 @@ pub fn run_one(
         row.status = Status::Failed;
         row.error = Some(e.to_string());
     }
-    row
+    // the row is written: the case is finished (complete or failed), its checkpoint
+    // is of no further use
+    let _ = std::fs::remove_file(checkpoint_path(out, c));
+    (row, notes)
+}
+
+/// The checkpoint file of a case.
+fn checkpoint_path(out: &Path, c: &SweepCase) -> PathBuf {
+    out.join("checkpoints").join(format!("{}.bin", c.id))
 }
 
 type CaseResult = (Response, Vec<String>, Result<(Features, Diagnosed)>);
@@ -230,6 +395,8 @@ fn simulate_case(
     out: &Path,
     catalogue: &Catalogue,
     cfg: &RunConfig,
+    ctx: &CaseContext,
+    notes: &mut CaseNotes,
 ) -> Result<CaseResult> {
     let inputs = out.join("inputs").join(&c.id);
     std::fs::create_dir_all(&inputs).map_err(|e| Error::io("creating", &inputs, e))?;
@@ -237,8 +404,35 @@ fn simulate_case(
     let case_path = inputs.join("case.toml");
     write_atomic(&case_path, c.case_toml.as_bytes())?;
     let case = CaseSpec::parse(&c.case_toml, &case_path.display().to_string())?;
-    let opts = RunOptions { full: cfg.full, ..Default::default() };
-    let resp = Simulation::new(&case, &case_path, catalogue, &opts)?.run(None)?;
+    let opts = run_options(cfg);
+    // the group's preparation if this case may use it (the same run, bit for bit), else
+    // its own
+    let shared = (ctx.group)
+        .and_then(|g| g.get(|| Prepared::new(&case, &case_path, catalogue, &opts).ok()))
+        .filter(|p| p.admits(&case, &opts, &c.model_toml));
+    let mut sim = match shared {
+        Some(p) => Simulation::from_prepared(&p, &case, &case_path, &opts)?,
+        None => Simulation::new(&case, &case_path, catalogue, &opts)?,
+    };
+    let resp = if ctx.checkpoint_every_s > 0.0 {
+        let path = checkpoint_path(out, c);
+        // the id is a hash of the case and the model; the engine and the program's
+        // version decide the rest of the run
+        let tag = format!("case {} engine {} spindle-dynamics {}", c.id, engine(cfg), env!("CARGO_PKG_VERSION"));
+        match sim.resume(&path, &tag)? {
+            Resume::Resumed(_) => notes.resumed = true,
+            Resume::Absent => {}
+            Resume::Ignored(why) => notes.warnings.push(format!(
+                "case {}: checkpoint {} not used ({why}); the case restarts",
+                c.id,
+                path.display()
+            )),
+        }
+        let ck = Checkpointing { path, tag, every_s: ctx.checkpoint_every_s, hook: None };
+        sim.run_checkpointed(None, ck)?.ok_or_else(|| Error::Solve("the run stopped before its end".into()))?
+    } else {
+        sim.run(None)?
+    };
     let dir = out.join("cases").join(&c.id);
     write_outputs(&resp, &dir)?;
     let mut files: Vec<String> = OUTPUT_FILES.iter().map(|f| format!("cases/{}/{f}", c.id)).collect();
