@@ -133,7 +133,7 @@ fn run_inner(root: &Path, args: &[String]) -> Result<()> {
     }
     let cargo = env!("CARGO");
     if criterion {
-        for bench in ["spindle", "bearing", "fe"] {
+        for bench in ["spindle", "bearing", "fe", "modal"] {
             let st = Command::new(cargo)
                 .current_dir(root)
                 .args(["bench", "-p", "spindle-benches", "--bench", bench, "--"])
@@ -203,10 +203,10 @@ fn run_inner(root: &Path, args: &[String]) -> Result<()> {
             note: "criterion state/B7010C 12000 rpm warm, healthy (CPU time)".into(),
         },
         Line {
-            what: "modal analysis, 500-DOF reference rotor, 10 modes".into(),
+            what: "modal analysis, reference spindle at 10 000 rpm, 10 modes".into(),
             target_s: 20e-3,
-            measured_s: crit("fe_500dof/natural_modes 10")?,
-            note: "criterion fe_500dof/natural_modes 10".into(),
+            measured_s: crit("modal/reference_10000rpm_10_modes")?,
+            note: "criterion modal/reference_10000rpm_10_modes".into(),
         },
     ];
     let cores = std::thread::available_parallelism().map_or(0, |n| n.get());

@@ -194,30 +194,46 @@ fn jeffcott_unbalance_response_matches_the_closed_form() {
 #[test]
 fn default_complex_modes_match_the_full_eigenproblem() {
     let mut sys = system(&data("reference.toml"));
-    let omega = sys.omega_from_rpm(10_000.0);
-    let t0 = std::time::Instant::now();
-    let got = sys.complex_modes(omega, 10).unwrap();
-    let lin = sys.fe.assemble().unwrap().at_speed(omega, false);
-    let (_, nb) = analysis::converged_complex_modes(
-        &lin,
-        &sys.damping_model(),
-        10,
-        &sys.whirl_pairs(),
-        analysis::MODAL_TOLERANCE,
-    )
-    .unwrap();
-    eprintln!("converged basis {nb} of {} DOFs, {:.2} s for both", sys.n_dof(), t0.elapsed().as_secs_f64());
-    // the full state-space eigenproblem of the same linearised system, with the dense
-    // structural damping matrix
-    let (lin, cs) = sys.linear_system(omega).unwrap();
-    let full = complex_modes(&lin, Some(&cs), 10, &sys.whirl_pairs(), ModalBasis::Full).unwrap();
-    for j in 0..10 {
-        let (a, b) = (got.eigenvalues[j], full.eigenvalues[j]);
-        let rel = (a - b).norm() / b.norm();
-        eprintln!("mode {j}: {:.6} Hz, rel diff {rel:.1e}", got.frequencies_hz[j]);
-        // the target: better than 1e-8 (the dense state-space solve itself is
-        // accurate to ~1e-12 with its scaling)
-        assert!(rel < 1e-8, "mode {j}: {a} vs {b}");
+    for rpm in [0.0, 10_000.0, 30_000.0] {
+        let omega = sys.omega_from_rpm(rpm);
+        let got = sys.complex_modes(omega, 10).unwrap();
+        let lin = sys.fe.assemble().unwrap().at_speed(omega, false);
+        let (_, nb) = analysis::converged_complex_modes(
+            &lin,
+            &sys.damping_model(),
+            10,
+            &sys.whirl_pairs(),
+            analysis::MODAL_TOLERANCE,
+        )
+        .unwrap();
+        // the full-space Krylov solution applies (K is regular: every bearing holds)
+        assert_eq!(nb, sys.n_dof(), "{rpm} rpm: solved on a modal basis of {nb}");
+        let reference: Vec<c64> = if rpm == 0.0 {
+            // at rest the velocity matrix is the modal damping alone (no gyroscopics, no
+            // damped couplings): each undamped mode w_r of the symmetric K gives
+            // lambda = w_r (-zeta + i sqrt(1 - zeta^2)) exactly (the dense state-space
+            // solve of the exactly repeated pairs at rest is too slow for a test)
+            assert!(lin.c.val().iter().all(|v| *v == 0.0), "no viscous damping at rest");
+            let zeta = match sys.damping_model() {
+                fe_core::analysis::Damping::Modal { ratio } => ratio,
+                d => panic!("reference.toml has a uniform modal damping, got {d:?}"),
+            };
+            let rm = fe_core::analysis::natural_modes(&lin.m, &lin.k, 10).unwrap();
+            rm.eigenvalues.iter().map(|&l| l.sqrt() * c64::new(-zeta, (1.0 - zeta * zeta).sqrt())).collect()
+        } else {
+            // the full state-space eigenproblem of the same linearised system, with the
+            // dense structural damping matrix
+            let (lin, cs) = sys.linear_system(omega).unwrap();
+            complex_modes(&lin, Some(&cs), 10, &sys.whirl_pairs(), ModalBasis::Full).unwrap().eigenvalues
+        };
+        for j in 0..10 {
+            let (a, b) = (got.eigenvalues[j], reference[j]);
+            let rel = (a - b).norm() / b.norm();
+            eprintln!("{rpm} rpm, mode {j}: {:.6} Hz, {:?}, rel diff {rel:.1e}", got.frequencies_hz[j], got.whirl[j]);
+            // the target: better than 1e-8 (the dense solves themselves are
+            // accurate to ~1e-12 with their scaling)
+            assert!(rel < 1e-8, "{rpm} rpm, mode {j}: {a} vs {b}");
+        }
     }
 }
 

@@ -6,8 +6,9 @@ use faer::linalg::triangular_solve::solve_upper_triangular_in_place;
 use faer::{Mat, MatRef, c64};
 
 use super::common::{Extra, check_dense, check_memory, check_square, par, project, real_times_complex};
+use super::krylov::{Damp, quadratic_modes};
 use super::real_modes::{SUBSPACE_MIN_DOF, congruence, mass_cholesky, subspace_modes, symmetric_part};
-use super::{Damping, natural_modes};
+use super::{Damping, natural_modes, structural_damping};
 use crate::{FeError, LinearSystem};
 
 /// Whirl direction of a mode of a rotating system.
@@ -218,6 +219,58 @@ pub fn complex_modes_damped(
     n_basis: usize,
 ) -> Result<ComplexModes, FeError> {
     complex_modes_extra(sys, Extra::Model(damping), n_modes, whirl_pairs, ModalBasis::Reduced(n_basis), &mut None)
+}
+
+/// Damped complex modes of `M x'' + (C + C_s) x' + K x = 0` (`C_s` the structural
+/// `damping`, `K` possibly non-symmetric) in the full space, without modal truncation: the
+/// lowest `n_modes` positive-frequency roots by shift-invert block Arnoldi on the
+/// first-order form with one sparse LU factorisation of `K` (see `krylov.rs`), each Ritz
+/// pair converged to a backward error of 1e-12 in the quadratic problem itself (relative
+/// to `||M||`, `||C||`, `||K||`): the eigenvalues are those of the full state-space
+/// problem ([`ModalBasis::Full`] with the dense [`structural_damping`]) to about 1e-11
+/// relative. The structural damping is the dense matrix of [`structural_damping`] (a
+/// model damping needs every undamped mode; none is built for [`Damping::None`]).
+///
+/// `warm` is a start block for the Krylov space (from and updated to the previous call
+/// on a nearby problem: a speed sweep); `None` starts from a pseudo-random block.
+///
+/// Returns `Ok(None)` where the method does not apply: a singular (or numerically
+/// singular, condition number above 1e13) `K`, as with a free rigid-body motion, a
+/// dense damping matrix beyond [`DENSE_MEMORY_LIMIT`](super::DENSE_MEMORY_LIMIT), or no
+/// convergence within the largest Krylov space; the caller then uses a modal basis
+/// ([`complex_modes_damped`]) or the dense solution.
+pub fn complex_modes_krylov(
+    sys: &LinearSystem,
+    damping: &Damping,
+    n_modes: usize,
+    whirl_pairs: &[(usize, usize)],
+    warm: &mut Option<Mat<f64>>,
+) -> Result<Option<ComplexModes>, FeError> {
+    let n = sys.m.nrows();
+    if n == 0 {
+        return Err(FeError::Empty);
+    }
+    check_square("complex_modes: C", &sys.c, n)?;
+    check_square("complex_modes: K", &sys.k, n)?;
+    if n_modes == 0 {
+        return Err(FeError::invalid("complex_modes: n_modes", 0.0, "must be >= 1"));
+    }
+    let cs = match damping {
+        Damping::None => None,
+        d => match structural_damping(&sys.m, &sys.k, d) {
+            Ok(c) => Some(c),
+            Err(FeError::TooLarge { .. }) => return Ok(None),
+            Err(e) => return Err(e),
+        },
+    };
+    let damp = Damp { sparse: &sys.c, dense: cs.as_ref() };
+    match quadratic_modes(&sys.m, &damp, &sys.k, n_modes, warm.as_ref()) {
+        Some((vals, X, start)) => {
+            *warm = Some(start);
+            Ok(Some(finish_modes(vals, X, n_modes, whirl_pairs)?))
+        }
+        None => Ok(None),
+    }
 }
 
 fn complex_modes_extra(

@@ -13,6 +13,7 @@ mod common;
 mod complex_modes;
 mod damping;
 mod harmonic;
+mod krylov;
 pub(crate) mod real_modes;
 mod receptance;
 mod statics;
@@ -20,7 +21,8 @@ mod statics;
 pub use campbell::{Campbell, campbell};
 pub use common::{DENSE_MEMORY_LIMIT, dense_modes_fit, sparse_times_dense};
 pub use complex_modes::{
-    ComplexModes, ModalBasis, WHIRL_THRESHOLD, Whirl, complex_modes, complex_modes_damped, forward_fraction,
+    ComplexModes, ModalBasis, WHIRL_THRESHOLD, Whirl, complex_modes, complex_modes_damped, complex_modes_krylov,
+    forward_fraction,
 };
 pub use damping::{Damping, structural_damping};
 pub use harmonic::{FULL_MODAL_BASIS_MAX, harmonic_response, harmonic_response_damped};

@@ -2,7 +2,9 @@
 
 use faer::c64;
 use fe_core::LinearSystem;
-use fe_core::analysis::{ComplexModes, Damping, WHIRL_THRESHOLD, Whirl, complex_modes_damped, forward_fraction};
+use fe_core::analysis::{
+    ComplexModes, Damping, WHIRL_THRESHOLD, Whirl, complex_modes_damped, complex_modes_krylov, forward_fraction,
+};
 
 use crate::error::Result;
 use crate::system::{SpindleSystem, reduced_basis_size};
@@ -22,11 +24,17 @@ pub const MODAL_TOLERANCE: f64 = 5e-8;
 pub const CAMPBELL_TOLERANCE: f64 = 1e-5;
 
 /// The lowest `n_modes` complex modes of `M x'' + (C + C_s) x' + K x = 0` (`C_s` the
-/// structural `damping`), on a basis of undamped modes of [`reduced_basis_size`] that
-/// is doubled until the eigenvalues change by less than `tolerance` (relative; see
+/// structural `damping`).
+///
+/// First in the full space by shift-invert Arnoldi
+/// ([`fe_core::analysis::complex_modes_krylov`]: exact, the eigenvalues within about
+/// 1e-11 of the full state-space problem's, whatever `tolerance`); where that does not
+/// apply (a singular `K`: a free rigid-body motion; a model too large for the dense
+/// structural damping matrix), on a basis of undamped modes of [`reduced_basis_size`]
+/// that is doubled until the eigenvalues change by less than `tolerance` (relative; see
 /// [`MODAL_TOLERANCE`]) or the basis holds every mode (then the solution is the full
 /// eigenproblem's).
-/// Returns the modes and the basis size used.
+/// Returns the modes and the basis size used (the number of DOFs for the full space).
 pub fn converged_complex_modes(
     lin: &LinearSystem,
     damping: &Damping,
@@ -34,7 +42,25 @@ pub fn converged_complex_modes(
     whirl_pairs: &[(usize, usize)],
     tolerance: f64,
 ) -> Result<(ComplexModes, usize)> {
+    converged_complex_modes_warm(lin, damping, n_modes, whirl_pairs, tolerance, &mut None)
+}
+
+/// [`converged_complex_modes`] with the Krylov start block `warm` taken from (and
+/// updated to) a nearby problem's solution (speed sweeps).
+pub fn converged_complex_modes_warm(
+    lin: &LinearSystem,
+    damping: &Damping,
+    n_modes: usize,
+    whirl_pairs: &[(usize, usize)],
+    tolerance: f64,
+    warm: &mut Option<faer::Mat<f64>>,
+) -> Result<(ComplexModes, usize)> {
     let n = lin.n_dof();
+    if n_modes > 0
+        && let Some(cm) = complex_modes_krylov(lin, damping, n_modes, whirl_pairs, warm)?
+    {
+        return Ok((cm, n));
+    }
     let mut nb = reduced_basis_size(n_modes, n);
     let mut cm = complex_modes_damped(lin, damping, n_modes, whirl_pairs, nb)?;
     while nb < n {
