@@ -493,7 +493,21 @@ mod tests {
                 let isolated = (j == 0 || (ev[j] - ev[j - 1]).norm() > 1e-6 * b.norm())
                     && (j + 1 >= ev.len() || (ev[j + 1] - ev[j]).norm() > 1e-6 * b.norm());
                 if isolated {
-                    assert_eq!(got.whirl[j], full.whirl[j], "{omega} rad/s mode {j}");
+                    // the whirl of a mode that barely moves radially (an axial mode) is
+                    // the sense of round-off orbits: compared for the others only
+                    let radial: f64 = pairs
+                        .iter()
+                        .map(|&(y, z)| full.shapes[(y, j)].norm_sqr() + full.shapes[(z, j)].norm_sqr())
+                        .sum();
+                    let total: f64 = (0..full.shapes.nrows()).map(|i| full.shapes[(i, j)].norm_sqr()).sum();
+                    if radial > 1e-6 * total {
+                        assert_eq!(
+                            got.whirl[j],
+                            full.whirl[j],
+                            "{omega} rad/s mode {j}: radial share {:e}",
+                            radial / total
+                        );
+                    }
                     let (x, y) = (got.shapes.col(j), full.shapes.col(j));
                     let (mut xy, mut xx, mut yy) = (faer::c64::new(0.0, 0.0), 0.0, 0.0);
                     for i in 0..x.nrows() {
