@@ -794,12 +794,12 @@ impl SpindleSystem {
 
     /// Damped gyroscopic complex modes at `omega`.
     ///
-    /// On a reduced modal basis, from [`reduced_basis_size`] modes doubled until the
-    /// eigenvalues are converged ([`crate::analysis::converged_complex_modes`]), with the
-    /// structural damping projected on it ([`analysis::complex_modes_damped`]): no
-    /// `n x n` matrix is built, so fine meshes beyond the dense limit run too. A
-    /// degenerate pair (equal frequencies) is given as its forward and backward
-    /// circular combinations.
+    /// In the full space by shift-invert Arnoldi, or where that does not apply (a
+    /// singular `K`, a model beyond the dense limit) on a reduced modal basis from
+    /// [`reduced_basis_size`] modes doubled until the eigenvalues are converged, with the
+    /// structural damping projected on it (no `n x n` matrix built):
+    /// [`crate::analysis::converged_complex_modes`]. A degenerate pair (equal
+    /// frequencies) is given as its forward and backward circular combinations.
     pub fn complex_modes(&mut self, omega: f64, n_modes: usize) -> Result<ComplexModes> {
         let sys = self.linear_system_sparse(omega)?;
         let pairs = self.whirl_pairs();
