@@ -159,6 +159,8 @@ fn run_inner(root: &Path, args: &[String]) -> Result<()> {
     let step_red = crit("simulate/outer_1mm_step_dt10us")?;
     let step_full = crit("simulate/outer_1mm_step_dt10us_full")?;
     let step_map = crit("simulate/outer_1mm_step_dt10us_step_map")?;
+    let modal_run = crit("linear/spindle_200dof_20000_steps_modal")?;
+    let modal_prep = crit("linear/spindle_200dof_modal_prepare")?;
     let lines = vec![
         Line {
             what: "outer-race case, 0.2 s, whole `spindle simulate` process (reduced)".into(),
@@ -194,7 +196,21 @@ fn run_inner(root: &Path, args: &[String]) -> Result<()> {
             what: "linear 200-DOF spindle, 20 000 steps".into(),
             target_s: 25e-3,
             measured_s: crit("linear/spindle_200dof_20000_steps")?,
-            note: "criterion linear/spindle_200dof_20000_steps".into(),
+            note: "criterion linear/spindle_200dof_20000_steps (sparse integrator)".into(),
+        },
+        Line {
+            what: "linear 200-DOF spindle, 20 000 steps, diagonalised recurrence, stepping alone".into(),
+            target_s: 25e-3,
+            measured_s: modal_run,
+            note: "criterion linear/spindle_200dof_20000_steps_modal".into(),
+        },
+        Line {
+            // the honest total of the modal path: its eigen-decomposition is paid once per
+            // model and speed, so it counts against the target as well
+            what: "linear 200-DOF spindle, 20 000 steps, diagonalised recurrence with its preparation".into(),
+            target_s: 25e-3,
+            measured_s: modal_run.zip(modal_prep).map(|(r, p)| r + p),
+            note: "sum of linear/spindle_200dof_20000_steps_modal and linear/spindle_200dof_modal_prepare".into(),
         },
         Line {
             what: "bearing state, B7010C (21 balls) warm-started".into(),
