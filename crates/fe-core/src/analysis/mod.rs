@@ -14,6 +14,7 @@ mod complex_modes;
 mod damping;
 mod harmonic;
 mod krylov;
+mod lanczos;
 pub(crate) mod real_modes;
 mod receptance;
 mod statics;

@@ -106,7 +106,7 @@ pub(super) fn subspace_modes(
     if !(t.is_finite() && t > 0.0) || (0..n).any(|i| sparse_diag(m, i) <= 0.0) {
         return None;
     }
-    let llt = shifted_cholesky(m, k, t)?;
+    let (_, llt) = shifted_cholesky(m, k, t)?;
     let mut Q = start_block(n, p, start);
     let floor = 1e-6 * t;
     // round-off floor of a residual: |K q| is computed to ~eps ||K||_1 ||q|| per entry.
@@ -145,7 +145,7 @@ pub(super) fn subspace_modes(
 }
 
 /// Diagonal entry `a_ii` of a sparse matrix (0 if not stored).
-fn sparse_diag(a: &Sp, i: usize) -> f64 {
+pub(super) fn sparse_diag(a: &Sp, i: usize) -> f64 {
     let cp = a.symbolic().col_ptr();
     let ri = a.symbolic().row_idx();
     (cp[i]..cp[i + 1]).find(|&q| ri[q] == i).map_or(0.0, |q| a.val()[q])
@@ -153,13 +153,13 @@ fn sparse_diag(a: &Sp, i: usize) -> f64 {
 
 /// Sparse Cholesky factor of `K - sigma M` for the first shift `sigma = -rel t`,
 /// `rel` in `1e-8, 1e-6, 1e-4, 1e-2`, that makes it positive definite (`t = max K_ii /
-/// M_ii`); `None` if none does.
-fn shifted_cholesky(m: &Sp, k: &Sp, t: f64) -> Option<faer::sparse::linalg::solvers::Llt<usize, f64>> {
+/// M_ii`), with that shift; `None` if none does.
+pub(super) fn shifted_cholesky(m: &Sp, k: &Sp, t: f64) -> Option<(f64, faer::sparse::linalg::solvers::Llt<usize, f64>)> {
     for rel in [1e-8, 1e-6, 1e-4, 1e-2] {
         let sigma = -rel * t;
         let shifted = k + &(m * faer::Scale(-sigma));
         if let Ok(llt) = shifted.sp_cholesky(Side::Lower) {
-            return Some(llt);
+            return Some((sigma, llt));
         }
     }
     None
@@ -227,9 +227,11 @@ fn residual_norms(KQ: &Mat<f64>, MQ: &Mat<f64>, Q: &Mat<f64>, lam: f64, j: usize
 /// Lowest `n_modes` undamped modes of `K phi = omega^2 M phi` (`M` symmetric positive
 /// definite, `K` symmetric), by dense Cholesky reduction `L^{-1} K L^{-T}` and a symmetric
 /// eigen-solver (fine up to a few thousand DOFs). For a few modes of a larger system
-/// (n >= 1500 DOFs and `n_modes <= n/4`) a sparse shift-invert subspace iteration is used
-/// instead (same results to ~1e-12 relative, much faster), with the dense path as
-/// fallback. Rigid-body modes come out with frequency 0 (eigenvalues at round-off level
+/// (at least [`LANCZOS_MIN_DOF`](super::lanczos::LANCZOS_MIN_DOF) DOFs and `n_modes <=
+/// n/4`) the sparse shift-invert block Lanczos process of [`super::lanczos`] is used
+/// instead (the same eigenvalues to ~1e-12 relative, the same modal subspaces, at a
+/// small fraction of the cost), then, from 1500 DOFs, a shift-invert subspace
+/// iteration, and the dense path as the last fallback. Rigid-body modes come out with frequency 0 (eigenvalues at round-off level
 /// are clamped in `frequencies_hz`).
 pub fn natural_modes(m: &Sp, k: &Sp, n_modes: usize) -> Result<RealModes, FeError> {
     let n = m.nrows();
@@ -243,6 +245,12 @@ pub fn natural_modes(m: &Sp, k: &Sp, n_modes: usize) -> Result<RealModes, FeErro
     // the skew part belongs to the complex modes, which keep the full K.
     let k = symmetric_part(k)?;
     let k = k.as_ref();
+    if n >= super::lanczos::LANCZOS_MIN_DOF
+        && 4 * n_modes <= n
+        && let Some(modes) = super::lanczos::lanczos_modes(m, k, n_modes)
+    {
+        return Ok(modes);
+    }
     if n >= SUBSPACE_MIN_DOF
         && 4 * n_modes <= n
         && let Some((modes, _)) = subspace_modes(m, k, n_modes, None)
