@@ -26,10 +26,10 @@
 
 use std::f64::consts::PI;
 
-use faer::Mat;
+use faer::{Col, Mat};
 use faer::linalg::solvers::Solve;
 
-use super::common::Sp;
+use super::common::{DENSE_MEMORY_LIMIT, Sp};
 use super::real_modes::{RealModes, shifted_cholesky, sparse_diag, symmetric_eigen};
 
 /// Block size: the largest multiplicity of an eigenvalue that is found in full.
@@ -65,36 +65,35 @@ pub(super) fn lanczos_modes(m: &Sp, k: &Sp, n_modes: usize) -> Option<RealModes>
     if !(t.is_finite() && t > 0.0) || (0..n).any(|i| sparse_diag(m, i) <= 0.0) {
         return None;
     }
-    let (sigma, llt) = shifted_cholesky(m, k, t)?;
-    let max_dim = MAX_DIM.min(n - b);
-    if max_dim < nm {
+    // the basis V and M V (two n x dim blocks) within the dense working-memory budget
+    let budget = (DENSE_MEMORY_LIMIT as f64 / (2.0 * 8.0 * n as f64)) as usize;
+    let max_dim = MAX_DIM.min(n - b).min(budget.saturating_sub(b));
+    if max_dim < nm + b {
         return None;
     }
+    let (sigma, llt) = shifted_cholesky(m, k, t)?;
+    let mut basis = Basis::new(n, (4 * nm + 8 * b).min(max_dim + b), max_dim + b);
     let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
-    // the basis V (M-orthonormal) and M V
-    let mut v: Vec<Vec<f64>> = Vec::with_capacity(max_dim + b);
-    let mut mv: Vec<Vec<f64>> = Vec::with_capacity(max_dim + b);
     for _ in 0..b {
         let x = random_vector(n, &mut state);
-        push_orthonormal(m, &mut v, &mut mv, x, None, &mut state)?;
+        basis.push_orthonormal(m, Col::from_iter(x), false, &mut state)?;
     }
     // columns of H: A v_j = sum_i H[j][i] v_i, i < j + b + 1
     let mut h: Vec<Vec<f64>> = Vec::with_capacity(max_dim);
     let mut rhs = Mat::<f64>::zeros(n, 1);
-    let first_check = (2 * nm + 2 * b).max(nm + 3 * b).min(max_dim);
-    let mut next_check = first_check;
+    // Ritz checks from about twice the wanted modes, then every quarter more vectors
+    // (each costs a dense eigen-solution of the projected matrix)
+    let mut next_check = (2 * nm + 2 * b).max(nm + 3 * b).min(max_dim);
     for j in 0..max_dim {
-        for i in 0..n {
-            rhs[(i, 0)] = mv[j][i];
-        }
+        rhs.col_mut(0).copy_from(basis.mv.col(j));
         llt.solve_in_place(rhs.as_mut());
-        let w: Vec<f64> = (0..n).map(|i| rhs[(i, 0)]).collect();
-        let coef = push_orthonormal(m, &mut v, &mut mv, w, Some(j), &mut state)?;
+        let w = rhs.col(0).to_owned();
+        let coef = basis.push_orthonormal(m, w, true, &mut state)?;
         h.push(coef);
         let dim = j + 1;
         if dim == next_check || dim == max_dim {
-            next_check = dim + 2 * b;
-            if let Some(modes) = ritz(&v, &h, dim, b, nm, sigma) {
+            next_check = (dim + dim / 4).max(dim + 2 * b);
+            if let Some(modes) = ritz(&basis, &h, dim, b, nm, sigma) {
                 return Some(modes);
             }
         }
@@ -104,16 +103,16 @@ pub(super) fn lanczos_modes(m: &Sp, k: &Sp, n_modes: usize) -> Option<RealModes>
 
 /// Ritz pairs of the basis after `dim` Lanczos steps: the `nm` lowest modes if all of
 /// them are converged.
-fn ritz(v: &[Vec<f64>], h: &[Vec<f64>], dim: usize, b: usize, nm: usize, sigma: f64) -> Option<RealModes> {
-    let n = v[0].len();
+fn ritz(basis: &Basis, h: &[Vec<f64>], dim: usize, b: usize, nm: usize, sigma: f64) -> Option<RealModes> {
     // T = V^T M A V, symmetric up to round-off: its symmetric part
     let at = |i: usize, j: usize| h[j].get(i).copied().unwrap_or(0.0);
     let T = Mat::<f64>::from_fn(dim, dim, |i, j| 0.5 * (at(i, j) + at(j, i)));
     let (theta, S) = symmetric_eigen(T.as_ref()).ok()?;
     // wanted: the nm largest theta, which must be positive (K - sigma M is positive
-    // definite, so every theta is, up to round-off of the high modes)
+    // definite, so every theta is, up to round-off of the high modes); 1/theta is then
+    // ascending, so the eigenvalues come out in ascending order
     let mut eigenvalues = Vec::with_capacity(nm);
-    let mut cols = Vec::with_capacity(nm);
+    let mut coef = Mat::<f64>::zeros(dim, nm);
     for r in 0..nm {
         let c = dim - 1 - r;
         let th = theta[c];
@@ -130,93 +129,99 @@ fn ritz(v: &[Vec<f64>], h: &[Vec<f64>], dim: usize, b: usize, nm: usize, sigma: 
             return None;
         }
         eigenvalues.push(sigma + 1.0 / th);
-        cols.push(c);
+        coef.col_mut(r).copy_from(S.col(c));
     }
-    let mut shapes = Mat::<f64>::zeros(n, nm);
-    for (r, &c) in cols.iter().enumerate() {
-        for jc in 0..dim {
-            let s = S[(jc, c)];
-            if s != 0.0 {
-                for (x, vi) in shapes.col_mut(r).iter_mut().zip(&v[jc]) {
-                    *x += s * vi;
-                }
-            }
-        }
-    }
-    // ascending eigenvalues (1/theta is ascending already; keep it explicit for ties)
-    let mut order: Vec<usize> = (0..nm).collect();
-    order.sort_by(|&a, &c| eigenvalues[a].total_cmp(&eigenvalues[c]));
-    let eigenvalues: Vec<f64> = order.iter().map(|&i| eigenvalues[i]).collect();
-    let shapes = Mat::<f64>::from_fn(n, nm, |i, c| shapes[(i, order[c])]);
+    let shapes = basis.v.subcols(0, dim) * &coef;
     let frequencies_hz = eigenvalues.iter().map(|&l| l.max(0.0).sqrt() / (2.0 * PI)).collect();
     Some(RealModes { eigenvalues, frequencies_hz, shapes })
 }
 
-/// `M`-orthogonalises `w` against the basis twice (classical Gram-Schmidt), appends it
-/// normalised, and returns the coefficients (those on the basis, then its norm). A
-/// vector left with less than 1e-10 of its `M` norm (an invariant subspace, or a
-/// dependent start vector) is replaced by a random one orthogonalised the same way,
-/// with a zero coefficient: it does not enter `A V = V H`. `None` if no independent
-/// vector is left.
-fn push_orthonormal(
-    m: &Sp,
-    v: &mut Vec<Vec<f64>>,
-    mv: &mut Vec<Vec<f64>>,
-    mut w: Vec<f64>,
-    from: Option<usize>,
-    state: &mut u64,
-) -> Option<Vec<f64>> {
-    let n = w.len();
-    let mut coef = vec![0.0; v.len() + 1];
-    let mut mw = vec![0.0; n];
-    sparse_mv(m, &w, &mut mw);
-    let n0 = dot(&w, &mw).max(0.0).sqrt();
-    let mut orth = |w: &mut Vec<f64>, coef: &mut [f64]| {
-        for _ in 0..2 {
-            for (i, (vi, mvi)) in v.iter().zip(mv.iter()).enumerate() {
-                let c = dot(mvi, w);
-                coef[i] += c;
-                for (wk, vk) in w.iter_mut().zip(vi) {
-                    *wk -= c * vk;
+/// The `M`-orthonormal Lanczos basis `V` and `M V`, column by column.
+struct Basis {
+    v: Mat<f64>,
+    mv: Mat<f64>,
+    len: usize,
+    max: usize,
+}
+
+impl Basis {
+    /// Room for `capacity` vectors, grown by halves up to `max`.
+    fn new(n: usize, capacity: usize, max: usize) -> Basis {
+        Basis { v: Mat::zeros(n, capacity), mv: Mat::zeros(n, capacity), len: 0, max }
+    }
+
+    /// `M`-orthogonalises `w` against the basis twice (classical Gram-Schmidt, as
+    /// matrix-vector products), appends it normalised, and returns the coefficients
+    /// (those on the basis, then its norm). A vector left with less than 1e-10 of its
+    /// `M` norm (an invariant subspace, or a dependent start vector) is replaced by a
+    /// random one orthogonalised the same way, with a zero coefficient (`lanczos`): it
+    /// does not enter `A V = V H`. `None` if no independent vector is left.
+    fn push_orthonormal(&mut self, m: &Sp, mut w: Col<f64>, lanczos: bool, state: &mut u64) -> Option<Vec<f64>> {
+        let n = w.nrows();
+        let len = self.len;
+        let mut coef = vec![0.0; len + 1];
+        let n0 = m_norm(m, &w);
+        let orth = |w: &mut Col<f64>, coef: &mut [f64]| {
+            for _ in 0..2 {
+                let c: Col<f64> = self.mv.subcols(0, len).transpose() * &*w;
+                *w -= self.v.subcols(0, len) * &c;
+                for (ci, d) in coef.iter_mut().zip(c.iter()) {
+                    *ci += d;
                 }
             }
+        };
+        orth(&mut w, &mut coef);
+        let mut beta = m_norm(m, &w);
+        if !(beta.is_finite() && n0.is_finite()) {
+            return None;
         }
-    };
-    orth(&mut w, &mut coef);
-    sparse_mv(m, &w, &mut mw);
-    let mut beta = dot(&w, &mw).max(0.0).sqrt();
-    if !(beta.is_finite() && n0.is_finite()) {
-        return None;
-    }
-    if beta <= 1e-10 * n0 || n0 == 0.0 {
-        let mut tries = 0;
-        loop {
-            w = random_vector(n, state);
-            let mut scratch = vec![0.0; v.len() + 1];
-            sparse_mv(m, &w, &mut mw);
-            let r0 = dot(&w, &mw).max(0.0).sqrt();
-            orth(&mut w, &mut scratch);
-            sparse_mv(m, &w, &mut mw);
-            beta = dot(&w, &mw).max(0.0).sqrt();
-            if beta > 1e-8 * r0 {
-                break;
+        if beta <= 1e-10 * n0 || n0 == 0.0 {
+            let mut tries = 0;
+            loop {
+                w = Col::from_iter(random_vector(n, state));
+                let r0 = m_norm(m, &w);
+                let mut scratch = vec![0.0; len + 1];
+                orth(&mut w, &mut scratch);
+                beta = m_norm(m, &w);
+                if beta > 1e-8 * r0 {
+                    break;
+                }
+                tries += 1;
+                if tries > 3 {
+                    return None;
+                }
             }
-            tries += 1;
-            if tries > 3 {
-                return None;
-            }
+            coef[len] = if lanczos { 0.0 } else { beta };
+        } else {
+            coef[len] = beta;
         }
-        if from.is_some() {
-            *coef.last_mut().unwrap() = 0.0;
+        w /= faer::Scale(beta);
+        if len == self.v.ncols() {
+            let cap = (len + len / 2).max(len + 1).min(self.max);
+            self.v.resize_with(n, cap, |_, _| 0.0);
+            self.mv.resize_with(n, cap, |_, _| 0.0);
         }
-    } else {
-        *coef.last_mut().unwrap() = beta;
+        let mut mw = vec![0.0; n];
+        sparse_mv(m, slice(&w), &mut mw);
+        self.v.col_mut(len).copy_from(&w);
+        for (d, s) in self.mv.col_mut(len).iter_mut().zip(&mw) {
+            *d = *s;
+        }
+        self.len += 1;
+        Some(coef)
     }
-    w.iter_mut().for_each(|e| *e /= beta);
-    mw.iter_mut().for_each(|e| *e /= beta);
-    v.push(w);
-    mv.push(mw);
-    Some(coef)
+}
+
+/// The entries of an owned column (contiguous).
+fn slice(w: &Col<f64>) -> &[f64] {
+    w.try_as_col_major().expect("an owned column is contiguous").as_slice()
+}
+
+/// `sqrt(w^T M w)`.
+fn m_norm(m: &Sp, w: &Col<f64>) -> f64 {
+    let mut mw = vec![0.0; w.nrows()];
+    sparse_mv(m, slice(w), &mut mw);
+    dot(slice(w), &mw).max(0.0).sqrt()
 }
 
 /// `out = A x` for sparse CSC `A`.
