@@ -92,8 +92,8 @@ impl CraigBampton {
 
     /// Builds the reduction with every fixed-interface mode whose frequency is below
     /// `cutoff_hz` (Hz), at most `max_modes` of them; otherwise as [`CraigBampton::new`].
-    /// The interior modes are computed in growing batches (doubling) until one lies at
-    /// or above the cutoff; a small interior is solved whole at once (the dense
+    /// The interior modes are computed in growing batches (at least doubling, or to the
+    /// count extrapolated from the last batch) until one lies at or above the cutoff; a small interior is solved whole at once (the dense
     /// eigen-solver returns every mode at the cost of a few).
     ///
     /// # Errors
@@ -156,7 +156,16 @@ impl CraigBampton {
                         if below < batch || batch == limit {
                             break Some(truncate_modes(rm, below));
                         }
-                        batch = (2 * batch).min(limit);
+                        // the next batch: the count below the cutoff extrapolated
+                        // linearly in frequency from this batch's highest mode (beams'
+                        // axial, torsional and shear-dominated modes are evenly spaced
+                        // in frequency; bending modes, denser at low frequency, make it
+                        // an over-estimate), so that a count far above the batch goes
+                        // to its final solve at once instead of doubling through it
+                        let f_top = rm.frequencies_hz[batch - 1].max(f64::MIN_POSITIVE);
+                        let estimate = (batch as f64 * cutoff_hz / f_top * 1.1).ceil();
+                        let estimate = if estimate.is_finite() { estimate.min(limit as f64) as usize } else { limit };
+                        batch = estimate.max(2 * batch).min(limit);
                     }
                 }
             };
