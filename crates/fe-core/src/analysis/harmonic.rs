@@ -107,6 +107,74 @@ fn common_pattern(m: &Sp, c: &Sp, k: &Sp) -> Result<(SymbolicSparseColMat<usize>
     Ok((sym.clone(), [scatter(m), scatter(c), scatter(k)]))
 }
 
+/// The dynamic stiffness `Z(w) = K - w^2 M + i w C` factorised at one frequency (sparse
+/// complex LU), for the steady-state responses to many loads at that frequency (as
+/// [`harmonic_response`], one back-substitution each). `Send + Sync`: one factorisation
+/// serves every thread.
+pub struct HarmonicSolver {
+    lu: faer::sparse::linalg::solvers::Lu<usize, c64>,
+    n: usize,
+}
+
+impl HarmonicSolver {
+    /// Factorises `Z(w)` (`w` in rad/s; matrices as in [`harmonic_response`]).
+    ///
+    /// # Errors
+    ///
+    /// As [`harmonic_response`]: inconsistent sizes, a non-finite `w`, a singular `Z(w)`.
+    pub fn new(m: &Sp, c: &Sp, k: &Sp, w: f64) -> Result<HarmonicSolver, FeError> {
+        let n = k.nrows();
+        if n == 0 {
+            return Err(FeError::Empty);
+        }
+        check_square("HarmonicSolver: K", k, n)?;
+        check_square("HarmonicSolver: M", m, n)?;
+        check_square("HarmonicSolver: C", c, n)?;
+        if !w.is_finite() {
+            return Err(FeError::invalid("HarmonicSolver: w", w, "must be finite"));
+        }
+        let (sym, [mv, cv, kv]) = common_pattern(m, c, k)?;
+        let vals: Vec<c64> = mv.iter().zip(&cv).zip(&kv).map(|((m, c), k)| c64::new(k - w * w * m, w * c)).collect();
+        let z = SparseColMat::<usize, c64>::new(sym, vals);
+        let lu = z.sp_lu().map_err(|_| FeError::Singular {
+            what: "dynamic stiffness",
+            index: 0,
+            hint: "K - w^2 M + i w C is singular at this frequency (undamped resonance, or rigid body at w = 0)",
+        })?;
+        Ok(HarmonicSolver { lu, n })
+    }
+
+    /// The complex amplitude `x` of the steady-state response to the load `f` (one entry
+    /// per DOF, N and N m).
+    ///
+    /// # Errors
+    ///
+    /// [`FeError::DimensionMismatch`] for a load of the wrong length,
+    /// [`FeError::InvalidParameter`] for a non-finite one, [`FeError::Singular`] if the
+    /// response is not finite (a numerically singular `Z(w)`).
+    pub fn solve(&self, f: &[c64]) -> Result<Vec<c64>, FeError> {
+        let n = self.n;
+        if f.len() != n {
+            return Err(FeError::DimensionMismatch { what: "HarmonicSolver::solve: f", expected: n, got: f.len() });
+        }
+        if let Some(v) = f.iter().find(|v| !(v.re.is_finite() && v.im.is_finite())) {
+            let bad = if v.re.is_finite() { v.im } else { v.re };
+            return Err(FeError::invalid("HarmonicSolver::solve: f", bad, "load must be finite"));
+        }
+        let mut x = Mat::<c64>::from_fn(n, 1, |i, _| f[i]);
+        self.lu.solve_in_place(x.as_mut());
+        let x: Vec<c64> = (0..n).map(|i| x[(i, 0)]).collect();
+        if let Some(i) = x.iter().position(|v| !(v.re.is_finite() && v.im.is_finite())) {
+            return Err(FeError::Singular {
+                what: "dynamic stiffness",
+                index: i,
+                hint: "K - w^2 M + i w C is singular at this frequency (undamped resonance, or rigid body at w = 0)",
+            });
+        }
+        Ok(x)
+    }
+}
+
 /// Steady-state response to a harmonic load: solves
 /// `[K - w^2 M + i w C] x = f` for the complex amplitude `x` (m, rad) of
 /// `M q'' + C q' + K q = Re(f e^{i w t})`, `q = Re(x e^{i w t})`.
@@ -237,6 +305,32 @@ fn harmonic_modal(sys: &LinearSystem, damping: &Damping, w: f64, f: &[c64]) -> R
 
 #[cfg(test)]
 mod tests {
+    /// The factorised solver gives the responses of [`super::harmonic_response`] to
+    /// round-off (a different LU ordering: 1e-12 of the largest entry).
+    #[test]
+    fn harmonic_solver_equals_harmonic_response() {
+        use crate::analysis::common::test_models::rotor;
+        let s = rotor(30, true).assemble().unwrap();
+        let n = s.mass.nrows();
+        let c = &s.stiffness * faer::Scale(1e-5);
+        let w = 2.0 * std::f64::consts::PI * 300.0;
+        let solver = super::HarmonicSolver::new(&s.mass, &c, &s.stiffness, w).unwrap();
+        for dof in [1, 7, n - 2] {
+            let mut f = vec![faer::c64::new(0.0, 0.0); n];
+            f[dof] = faer::c64::new(0.3, -1.2);
+            let a = solver.solve(&f).unwrap();
+            let b = super::harmonic_response(&s.mass, &c, &s.stiffness, w, &f).unwrap();
+            let big = b.iter().map(|v| v.norm()).fold(0.0, f64::max);
+            for (x, y) in a.iter().zip(&b) {
+                assert!((x - y).norm() <= 1e-12 * big, "{x} vs {y}");
+            }
+        }
+        assert!(solver.solve(&vec![faer::c64::new(0.0, 0.0); n - 1]).is_err());
+        let mut f = vec![faer::c64::new(0.0, 0.0); n];
+        f[0] = faer::c64::new(f64::NAN, 0.0);
+        assert!(solver.solve(&f).is_err());
+    }
+
     use super::*;
     use crate::analysis::common::test_models::rotor;
     use crate::analysis::static_solve;

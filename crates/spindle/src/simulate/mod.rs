@@ -286,7 +286,7 @@ impl Simulation {
         let unbalance = unbalance_loads(sys, case, &unb_points, w_abs)?;
         let warnings = prepare::warnings(sys, &p.modes0, case, &grid, omega)?;
         let (alpha, beta, fit) = p.fit;
-        let (x0, v0) = prepare::start_state(&p.st, &p.lin_t, (alpha, beta), &unbalance, s_dir, w_abs)?;
+        let (x0, v0) = prepare::start_state(&p.st, || p.start_solver(), &unbalance, s_dir, w_abs)?;
         let (columns, mut taps) = prepare::columns(sys, case, &probes, &hist, grid.nsteps / case.decimation)?;
 
         let run = RunInfo { case, model_path: &model_path, grid: &grid, s_dir, w_abs };

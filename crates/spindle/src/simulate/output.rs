@@ -276,16 +276,22 @@ fn write_set(resp: &Response, dir: &Path, hook: &mut dyn FnMut() -> WriteHook) -
     let ctx = |e: std::io::Error| Error::io("writing", &path, e);
     let mut w = std::io::BufWriter::new(std::fs::File::create(&path).map_err(ctx)?);
     writeln!(w, "{}", resp.columns.join(",")).map_err(ctx)?;
+    // each value as its shortest text that reads back to the same double, in
+    // scientific notation (the text of `{:e}`, several times faster)
+    let mut text = zmij::Buffer::new();
+    let mut line: Vec<u8> = Vec::with_capacity(nc * 25);
     for r in 0..rows {
         point!(path.display());
         let row = &resp.data[r * nc..(r + 1) * nc];
+        line.clear();
         for (c, v) in row.iter().enumerate() {
             if c > 0 {
-                w.write_all(b",").map_err(ctx)?;
+                line.push(b',');
             }
-            write!(w, "{v:e}").map_err(ctx)?;
+            push_scientific(&mut line, text.format(*v));
         }
-        w.write_all(b"\n").map_err(ctx)?;
+        line.push(b'\n');
+        w.write_all(&line).map_err(ctx)?;
     }
     point!(path.display());
     w.into_inner().map_err(|e| e.into_error()).map_err(ctx)?.sync_all().map_err(ctx)?;
@@ -295,11 +301,12 @@ fn write_set(resp: &Response, dir: &Path, hook: &mut dyn FnMut() -> WriteHook) -
     let mut w = std::io::BufWriter::new(std::fs::File::create(&path).map_err(ctx)?);
     point!(path.display());
     w.write_all(&npy_bytes(&[], rows, nc)).map_err(ctx)?;
+    let mut bytes: Vec<u8> = Vec::with_capacity(8 << 16);
     for chunk in resp.data[..rows * nc].chunks(1 << 16) {
         point!(path.display());
-        for v in chunk {
-            w.write_all(&v.to_le_bytes()).map_err(ctx)?;
-        }
+        bytes.clear();
+        bytes.extend(chunk.iter().flat_map(|v| v.to_le_bytes()));
+        w.write_all(&bytes).map_err(ctx)?;
     }
     point!(path.display());
     w.into_inner().map_err(|e| e.into_error()).map_err(ctx)?.sync_all().map_err(ctx)?;
@@ -331,4 +338,125 @@ pub fn npy_bytes(data: &[f64], rows: usize, cols: usize) -> Vec<u8> {
         out.extend_from_slice(&v.to_le_bytes());
     }
     out
+}
+
+/// Appends the shortest round-trip text of a double given by `zmij` (plain decimal for
+/// moderate exponents, `d.ddde-N` beyond) in the scientific notation of Rust's `{:e}`:
+/// `2e-5`, `3.1939565750834477e8`, `-1.5e0`, `0e0`. The digits are `zmij`'s: as few
+/// as `{:e}`'s, reading back to the same double (where two texts of that length do,
+/// the last digit may differ from `{:e}`'s); non-finite values are copied as given.
+pub(crate) fn push_scientific(out: &mut Vec<u8>, text: &str) {
+    let b = text.as_bytes();
+    let (neg, body) = match b.first() {
+        Some(b'-') => (true, &b[1..]),
+        _ => (false, b),
+    };
+    if neg {
+        out.push(b'-');
+    }
+    if !body.first().is_some_and(u8::is_ascii_digit) {
+        out.extend_from_slice(body);
+        return;
+    }
+    // mantissa digits and the decimal exponent of the first one
+    let (mant, exp_given) = match body.iter().position(|&c| c == b'e' || c == b'E') {
+        Some(p) => {
+            let e = std::str::from_utf8(&body[p + 1..]).ok().and_then(|t| t.parse::<i32>().ok()).unwrap_or(0);
+            (&body[..p], e)
+        }
+        None => (body, 0),
+    };
+    let point = mant.iter().position(|&c| c == b'.').unwrap_or(mant.len());
+    let digits = mant.iter().copied().filter(u8::is_ascii_digit);
+    let mut exp = exp_given + point as i32 - 1;
+    let mut sig: [u8; 40] = [0; 40];
+    let mut n = 0;
+    let mut leading = true;
+    for d in digits {
+        if leading && d == b'0' {
+            exp -= 1;
+            continue;
+        }
+        leading = false;
+        if n < sig.len() {
+            sig[n] = d;
+            n += 1;
+        }
+    }
+    while n > 0 && sig[n - 1] == b'0' {
+        n -= 1;
+    }
+    if n == 0 {
+        out.extend_from_slice(b"0e0");
+        return;
+    }
+    out.push(sig[0]);
+    if n > 1 {
+        out.push(b'.');
+        out.extend_from_slice(&sig[1..n]);
+    }
+    out.push(b'e');
+    if exp < 0 {
+        out.push(b'-');
+    }
+    let mut e = exp.unsigned_abs();
+    let mut rev = [0u8; 10];
+    let mut k = 0;
+    loop {
+        rev[k] = b'0' + (e % 10) as u8;
+        k += 1;
+        e /= 10;
+        if e == 0 {
+            break;
+        }
+    }
+    out.extend(rev[..k].iter().rev());
+}
+
+#[cfg(test)]
+mod tests {
+    use super::push_scientific;
+
+    /// The text reads back to the very double, in `{:e}`'s notation, with as few
+    /// significant digits as `{:e}`'s (the last digit may differ where two shortest
+    /// texts read back to the same double: `{:e}` takes the closer one), for special values, powers of ten, subnormals, the
+    /// extremes, and a million pseudo-random bit patterns (every exponent).
+    #[test]
+    fn scientific_text_is_shortest_round_trip_e_format() {
+        let mut buf = zmij::Buffer::new();
+        let mut out = Vec::new();
+        let mut check = |v: f64| {
+            out.clear();
+            push_scientific(&mut out, buf.format(v));
+            let ours = std::str::from_utf8(&out).unwrap();
+            let theirs = format!("{v:e}");
+            let back: f64 = ours.parse().unwrap();
+            assert_eq!(back.to_bits(), v.to_bits(), "{ours} does not read back to {theirs}");
+            let sig = |t: &str| t.split('e').next().unwrap().bytes().filter(u8::is_ascii_digit).count();
+            let exp = |t: &str| t.split('e').nth(1).unwrap().to_string();
+            assert_eq!((sig(ours), exp(ours)), (sig(&theirs), exp(&theirs)), "{ours} against {theirs}");
+        };
+        for v in [0.0, -0.0, 1.0, -1.0, 0.5, 2e-5, 1e3, 1e21, 1e22, 1e-7, 123456.789, f64::MAX, f64::MIN_POSITIVE, 5e-324, -5e-324, 1.0 / 3.0] {
+            check(v);
+        }
+        for e in -320..=308 {
+            check(10f64.powi(e));
+            check(-1.5 * 10f64.powi(e));
+        }
+        let mut state: u64 = 0x243f_6a88_85a3_08d3;
+        for _ in 0..1_000_000 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let v = f64::from_bits(state);
+            if v.is_finite() {
+                check(v);
+            }
+        }
+        for v in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            out.clear();
+            push_scientific(&mut out, buf.format(v));
+            assert_eq!(std::str::from_utf8(&out).unwrap(), format!("{v:e}"));
+        }
+    }
 }

@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use bearing_jones::{Defect, Race};
-use fe_core::analysis::{Damping, RealModes};
+use fe_core::analysis::{Damping, HarmonicSolver, RealModes};
 use fe_core::{Coupling5, Dof, LinearSystem};
 use newmark::{Integrator, NewmarkParams, NewtonOptions, Selection};
 
@@ -302,13 +302,21 @@ pub(super) fn integrator(sys: &SpindleSystem, st: &Structure, dt: f64, hht_alpha
     Ok(Integrator::new(&st.lin.m, &st.c, &st.lin.k, sel, dt, scheme(hht_alpha), NewtonOptions::default())?)
 }
 
+/// The dynamic stiffness `K_t - w^2 M + i w (C_t + alpha M + beta K_t)` of the
+/// linearised system with its Rayleigh damping at the spin frequency `w = |omega|`,
+/// factorised for [`start_state`].
+pub(super) fn start_solver(lin_t: &LinearSystem, (alpha, beta): (f64, f64), w_abs: f64) -> Result<HarmonicSolver> {
+    let c_t = add_sparse(&[(1.0, &lin_t.c), (alpha, &lin_t.m), (beta, &lin_t.k)])?;
+    HarmonicSolver::new(&lin_t.m, &c_t, &lin_t.k, w_abs).map_err(|e| solve!("the steady-state unbalance response: {e}"))
+}
+
 /// The start state: the static preloaded equilibrium plus the steady-state response of
 /// the linearised system (bearings at their tangents) to the unbalances, so that no
-/// start-up transient pollutes the signal. Returns `(x0, v0)`.
-pub(super) fn start_state(
+/// start-up transient pollutes the signal, with `solver` from [`start_solver`] (asked
+/// for only when there is an unbalance and the shaft spins). Returns `(x0, v0)`.
+pub(super) fn start_state<'a>(
     st: &StaticState,
-    lin_t: &LinearSystem,
-    (alpha, beta): (f64, f64),
+    solver: impl FnOnce() -> Result<&'a HarmonicSolver>,
     unb: &[UnbalanceLoad],
     s_dir: f64,
     w_abs: f64,
@@ -319,7 +327,6 @@ pub(super) fn start_state(
     if unb.is_empty() || w_abs == 0.0 {
         return Ok((x0, v0));
     }
-    let c_t = add_sparse(&[(1.0, &lin_t.c), (alpha, &lin_t.m), (beta, &lin_t.k)])?;
     let mut pr = vec![0.0; n];
     let mut pi = vec![0.0; n];
     for u in unb {
@@ -331,11 +338,7 @@ pub(super) fn start_state(
         pi[u.dof_z] += -s_dir * u.force * c0;
     }
     let load: Vec<faer::c64> = pr.iter().zip(&pi).map(|(r, i)| faer::c64::new(*r, *i)).collect();
-    let x = fe_core::analysis::harmonic_response(&lin_t.m, &c_t, &lin_t.k, w_abs, &load)
-        .map_err(|e| solve!("the steady-state unbalance response: {e}"))?;
-    if x.iter().any(|v| !(v.re.is_finite() && v.im.is_finite())) {
-        return Err(solve!("the steady-state unbalance response is not finite"));
-    }
+    let x = solver()?.solve(&load).map_err(|e| solve!("the steady-state unbalance response: {e}"))?;
     for i in 0..n {
         x0[i] += x[i].re;
         v0[i] = -w_abs * x[i].im;

@@ -94,6 +94,10 @@ pub struct Prepared {
     pub(super) reduced: Option<ReducedModel>,
     /// The steps of the run it was prepared for (the automatic step choice).
     nsteps: usize,
+    /// The dynamic stiffness at the spin frequency, factorised for the unbalance
+    /// responses of the start state (computed by the first case with an unbalance; the
+    /// error as text, reported by every such case).
+    start_solver: std::sync::OnceLock<std::result::Result<fe_core::analysis::HarmonicSolver, String>>,
 }
 
 impl Prepared {
@@ -162,7 +166,17 @@ impl Prepared {
             f_pre,
             reduced,
             nsteps: grid.nsteps,
+            start_solver: std::sync::OnceLock::new(),
         })
+    }
+
+    /// The dynamic stiffness of the linearised system with the Rayleigh damping at the
+    /// spin frequency `|omega|`, factorised once (see [`prepare::start_state`]).
+    pub(super) fn start_solver(&self) -> Result<&fe_core::analysis::HarmonicSolver> {
+        self.start_solver
+            .get_or_init(|| prepare::start_solver(&self.lin_t, (self.fit.0, self.fit.1), self.w_abs).map_err(|e| e.to_string()))
+            .as_ref()
+            .map_err(|e| Error::Solve(e.clone()))
     }
 
     /// The key of the inputs it was prepared from.
