@@ -296,8 +296,100 @@ fn is_symmetric(a: &Sp) -> bool {
 /// split by a few Hz at speed), and a dense solve of 1500 DOFs takes about a second.
 pub(super) const SUBSPACE_MIN_DOF: usize = 1500;
 
-/// All-dense path of [`natural_modes`].
+/// All-dense path of [`natural_modes`]. A model of several disconnected parts (no entry
+/// of `M` or `K` couples them: the separate bodies of a Craig-Bampton interior, whose
+/// only links are the fixed boundary DOFs) is solved part by part, exactly the same
+/// eigenproblem at a fraction of the cost (the sum of the parts' cubes instead of the
+/// cube of their sum); the modes of the parts are merged in ascending order.
 pub(super) fn dense_modes(m: &Sp, k: &Sp, n_modes: usize) -> Result<RealModes, FeError> {
+    let n = m.nrows();
+    let parts = components(m, k);
+    if parts.len() > 1 {
+        let nm = n_modes.min(n);
+        // (eigenvalue, part, column in the part's modes)
+        let mut all: Vec<(f64, usize, usize)> = Vec::new();
+        let mut solved = Vec::with_capacity(parts.len());
+        for (p, dofs) in parts.iter().enumerate() {
+            let mut local = vec![usize::MAX; n];
+            for (l, &d) in dofs.iter().enumerate() {
+                local[d] = l;
+            }
+            let (mp, kp) = (principal_block(m, dofs, &local)?, principal_block(k, dofs, &local)?);
+            let rm = dense_modes_connected(&mp, &kp, nm.min(dofs.len()))?;
+            all.extend(rm.eigenvalues.iter().enumerate().map(|(c, &l)| (l, p, c)));
+            solved.push(rm);
+        }
+        all.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+        all.truncate(nm);
+        let mut shapes = Mat::<f64>::zeros(n, nm);
+        for (j, &(_, p, c)) in all.iter().enumerate() {
+            for (l, &d) in parts[p].iter().enumerate() {
+                shapes[(d, j)] = solved[p].shapes[(l, c)];
+            }
+        }
+        let eigenvalues: Vec<f64> = all.iter().map(|a| a.0).collect();
+        let frequencies_hz = eigenvalues.iter().map(|&l| l.max(0.0).sqrt() / (2.0 * PI)).collect();
+        return Ok(RealModes { eigenvalues, frequencies_hz, shapes });
+    }
+    dense_modes_connected(m, k, n_modes)
+}
+
+/// The connected parts of the graph of the DOFs coupled by an entry of `M` or `K`, each
+/// as its ascending DOFs, in the order of their first DOF.
+fn components(m: &Sp, k: &Sp) -> Vec<Vec<usize>> {
+    let n = m.nrows();
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn find(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    }
+    for a in [m, k] {
+        let cp = a.symbolic().col_ptr();
+        let ri = a.symbolic().row_idx();
+        for j in 0..a.ncols() {
+            for q in cp[j]..cp[j + 1] {
+                let (x, y) = (find(&mut parent, ri[q]), find(&mut parent, j));
+                if x != y {
+                    parent[x.max(y)] = x.min(y);
+                }
+            }
+        }
+    }
+    let mut index = vec![usize::MAX; n];
+    let mut parts: Vec<Vec<usize>> = Vec::new();
+    for d in 0..n {
+        let r = find(&mut parent, d);
+        if index[r] == usize::MAX {
+            index[r] = parts.len();
+            parts.push(Vec::new());
+        }
+        parts[index[r]].push(d);
+    }
+    parts
+}
+
+/// The block `A[dofs, dofs]` as a sparse matrix on the numbering `local`
+/// (`usize::MAX` outside `dofs`).
+fn principal_block(a: &Sp, dofs: &[usize], local: &[usize]) -> Result<Sp, FeError> {
+    let cp = a.symbolic().col_ptr();
+    let ri = a.symbolic().row_idx();
+    let mut trip = Vec::new();
+    for (lj, &j) in dofs.iter().enumerate() {
+        for q in cp[j]..cp[j + 1] {
+            let li = local[ri[q]];
+            if li != usize::MAX {
+                trip.push(faer::sparse::Triplet::new(li, lj, a.val()[q]));
+            }
+        }
+    }
+    Sp::try_new_from_triplets(dofs.len(), dofs.len(), &trip).map_err(|_| FeError::Numerical("sparse pattern"))
+}
+
+/// [`dense_modes`] of one connected model.
+fn dense_modes_connected(m: &Sp, k: &Sp, n_modes: usize) -> Result<RealModes, FeError> {
     let n = m.nrows();
     check_memory("dense undamped eigen-solution", n, DENSE_MODES_MATS, 0.0)?;
     let L = mass_cholesky(m)?;
@@ -316,6 +408,46 @@ pub(super) fn dense_modes(m: &Sp, k: &Sp, n_modes: usize) -> Result<RealModes, F
 mod tests {
     use super::*;
     use crate::analysis::common::test_models::rotor;
+
+    /// Two disconnected rotors solved part by part equal the whole solved at once
+    /// (eigenvalues to round-off, each mode within one part and in the whole's
+    /// subspace).
+    #[test]
+    fn disconnected_parts_are_solved_apart_with_the_same_modes() {
+        let a = rotor(30, true).assemble().unwrap();
+        let b = rotor(21, false).assemble().unwrap();
+        let (na, nb) = (a.mass.nrows(), b.mass.nrows());
+        let join = |x: &Sp, y: &Sp| {
+            let mut t = Vec::new();
+            for e in x.triplet_iter() {
+                t.push(faer::sparse::Triplet::new(e.row, e.col, *e.val));
+            }
+            for e in y.triplet_iter() {
+                t.push(faer::sparse::Triplet::new(e.row + na, e.col + na, *e.val));
+            }
+            Sp::try_new_from_triplets(na + nb, na + nb, &t).unwrap()
+        };
+        let (m, k) = (join(&a.mass, &b.mass), join(&a.stiffness, &b.stiffness));
+        assert_eq!(components(&m, &k).len(), 2);
+        let nm = 40;
+        let parts = dense_modes(&m, &k, nm).unwrap();
+        let whole = dense_modes_connected(&m, &k, nm + 6).unwrap();
+        let l_el = *whole.eigenvalues.iter().find(|&&l| l > 1.0).unwrap();
+        for j in 0..nm {
+            let (lp, lw) = (parts.eigenvalues[j], whole.eigenvalues[j]);
+            // rigid-body modes of the free rotor: zero to round-off of the largest eigenvalue
+            let tol = if lw.abs() < 1e-6 * l_el { 1e-8 * l_el } else { 1e-10 * lw };
+            assert!((lp - lw).abs() <= tol, "mode {j}: {lp} vs {lw}");
+        }
+        let P = whole.shapes.transpose() * sparse_times_dense(&m, parts.shapes.as_ref());
+        for j in 0..nm - 2 {
+            let norm2: f64 = (0..nm + 6).map(|i| P[(i, j)] * P[(i, j)]).sum();
+            assert!((norm2 - 1.0).abs() < 1e-8, "mode {j} not in the whole's subspace: {norm2}");
+            let in_a = (0..na).any(|i| parts.shapes[(i, j)] != 0.0);
+            let in_b = (na..na + nb).any(|i| parts.shapes[(i, j)] != 0.0);
+            assert!(in_a != in_b, "mode {j} spans both parts");
+        }
+    }
 
     #[test]
     fn subspace_iteration_matches_dense_eigen_solver() {
