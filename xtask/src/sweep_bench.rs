@@ -5,7 +5,9 @@
 //! and `--jobs 2`, the median of N runs taken alternately, their ratio (target >= 1.8
 //! on 2 cores), and the per-case overhead: the share of each case's wall time
 //! (`rows/<id>.json`) that is not the time integration (`summary.json`'s `run_time_s`):
-//! preparation, diagnosis and writing (target <= 5 %). `--baseline BIN` runs another
+//! preparation, diagnosis and writing (target <= 5 %), as the mean over the cases (the
+//! case that prepares a group of one speed carries that preparation: the amortised
+//! figure) and as the median case's (one that uses a preparation made before it). `--baseline BIN` runs another
 //! binary (an earlier revision) with `--jobs 1` back to back with this one, in the same
 //! rounds, for an A/B comparison under the same load. `--bin BIN` skips the build.
 
@@ -48,9 +50,10 @@ fn sweeps(root: &Path, duration: f64) -> Vec<(&'static str, String)> {
     ]
 }
 
-/// One timed run into a fresh directory; returns the wall time (s) and the mean
-/// per-case overhead fraction.
-fn one_run(bin: &Path, sweep: &Path, out: &Path, jobs: usize) -> Result<(f64, f64)> {
+/// One timed run into a fresh directory; returns the wall time (s) and the per-case
+/// overhead fraction: its mean over the cases (the case that prepares a group carries
+/// that preparation) and the median case's (a case that uses a preparation made before).
+fn one_run(bin: &Path, sweep: &Path, out: &Path, jobs: usize) -> Result<(f64, (f64, f64))> {
     let _ = std::fs::remove_dir_all(out);
     let t0 = Instant::now();
     let st = Command::new(bin)
@@ -77,7 +80,8 @@ fn one_run(bin: &Path, sweep: &Path, out: &Path, jobs: usize) -> Result<(f64, f6
             fracs.push((case_s - run_s) / case_s);
         }
     }
-    Ok((wall, fracs.iter().sum::<f64>() / fracs.len().max(1) as f64))
+    let mean = fracs.iter().sum::<f64>() / fracs.len().max(1) as f64;
+    Ok((wall, (mean, median(&mut fracs))))
 }
 
 /// Runs the benchmark and prints its table.
@@ -120,25 +124,34 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
     for (k, (label, text)) in sweeps(root, duration).into_iter().enumerate() {
         let sweep = dir.join(format!("sweep{k}.toml"));
         std::fs::write(&sweep, text)?;
-        let (mut t1, mut t2, mut ov, mut tb, mut ovb) = (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let (mut t1, mut t2, mut ov, mut ovm, mut tb, mut ovb) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for _ in 0..runs {
             if let Some(b) = &baseline {
                 let (t, f) = one_run(b, &sweep, &dir.join("base"), 1)?;
                 tb.push(t);
-                ovb.push(f);
+                ovb.push(f.0);
             }
             let (a, f1) = one_run(&bin, &sweep, &dir.join("j1"), 1)?;
             let (b, _) = one_run(&bin, &sweep, &dir.join("j2"), 2)?;
             t1.push(a);
             t2.push(b);
-            ov.push(f1);
+            ov.push(f1.0);
+            ovm.push(f1.1);
         }
         let identical = std::fs::read(dir.join("j1/manifest.csv"))? == std::fs::read(dir.join("j2/manifest.csv"))?;
-        let (m1, m2, mo) = (median(&mut t1), median(&mut t2), median(&mut ov));
+        let (m1, m2, mo, mom) = (median(&mut t1), median(&mut t2), median(&mut ov), median(&mut ovm));
         println!("| {label} | --jobs 1 wall time | | {m1:.2} s |");
         println!("| {label} | --jobs 2 wall time | | {m2:.2} s |");
         println!("| {label} | speed-up --jobs 2 / --jobs 1 | >= 1.8 | {:.2} |", m1 / m2);
-        println!("| {label} | per-case overhead (preparation, diagnosis, writing) | <= 5 % | {:.1} % |", 100.0 * mo);
+        println!(
+            "| {label} | per-case overhead (preparation, diagnosis, writing), mean over the cases | <= 5 % | {:.1} % |",
+            100.0 * mo
+        );
+        println!(
+            "| {label} | per-case overhead of the median case (the group's preparation made before it) | | {:.1} % |",
+            100.0 * mom
+        );
         if baseline.is_some() {
             let (mb, mob) = (median(&mut tb), median(&mut ovb));
             println!("| {label} | baseline --jobs 1 wall time | | {mb:.2} s |");
