@@ -358,43 +358,60 @@ pub(crate) fn push_scientific(out: &mut Vec<u8>, text: &str) {
         out.extend_from_slice(body);
         return;
     }
-    // mantissa digits and the decimal exponent of the first one
-    let (mant, exp_given) = match body.iter().position(|&c| c == b'e' || c == b'E') {
+    // the mantissa and the given exponent (`zmij` writes `e-7`, `e+21`)
+    let (mant, exp_given) = match body.iter().rposition(|&c| c == b'e') {
         Some(p) => {
-            let e = std::str::from_utf8(&body[p + 1..]).ok().and_then(|t| t.parse::<i32>().ok()).unwrap_or(0);
-            (&body[..p], e)
+            let (mut e, mut sign, mut q) = (0i32, 1i32, p + 1);
+            match body.get(q) {
+                Some(b'-') => {
+                    sign = -1;
+                    q += 1;
+                }
+                Some(b'+') => q += 1,
+                _ => {}
+            }
+            for &c in &body[q..] {
+                e = 10 * e + i32::from(c - b'0');
+            }
+            (&body[..p], sign * e)
         }
         None => (body, 0),
     };
-    let point = mant.iter().position(|&c| c == b'.').unwrap_or(mant.len());
-    let digits = mant.iter().copied().filter(u8::is_ascii_digit);
-    let mut exp = exp_given + point as i32 - 1;
-    let mut sig: [u8; 40] = [0; 40];
-    let mut n = 0;
-    let mut leading = true;
-    for d in digits {
-        if leading && d == b'0' {
-            exp -= 1;
+    // one pass: the significant digits out as `d.ddd`, the integer part's length and the
+    // position of the first significant digit among all digits
+    let start = out.len();
+    let (mut int_len, mut seen_point, mut digit, mut first) = (0i32, false, 0i32, None::<i32>);
+    for &c in mant {
+        if c == b'.' {
+            seen_point = true;
             continue;
         }
-        leading = false;
-        if n < sig.len() {
-            sig[n] = d;
-            n += 1;
+        if !seen_point {
+            int_len += 1;
         }
+        if first.is_none() {
+            if c != b'0' {
+                first = Some(digit);
+                out.push(c);
+                out.push(b'.');
+            }
+        } else {
+            out.push(c);
+        }
+        digit += 1;
     }
-    while n > 0 && sig[n - 1] == b'0' {
-        n -= 1;
-    }
-    if n == 0 {
+    let Some(first) = first else {
+        out.truncate(start);
         out.extend_from_slice(b"0e0");
         return;
+    };
+    while out.last() == Some(&b'0') {
+        out.pop();
     }
-    out.push(sig[0]);
-    if n > 1 {
-        out.push(b'.');
-        out.extend_from_slice(&sig[1..n]);
+    if out.last() == Some(&b'.') {
+        out.pop();
     }
+    let exp = exp_given + int_len - 1 - first;
     out.push(b'e');
     if exp < 0 {
         out.push(b'-');
