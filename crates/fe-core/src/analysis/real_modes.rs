@@ -231,7 +231,12 @@ fn residual_norms(KQ: &Mat<f64>, MQ: &Mat<f64>, Q: &Mat<f64>, lam: f64, j: usize
 /// n/4`) the sparse shift-invert block Lanczos process of [`super::lanczos`] is used
 /// instead (the same eigenvalues to ~1e-12 relative, the same modal subspaces, at a
 /// small fraction of the cost), then, from 1500 DOFs, a shift-invert subspace
-/// iteration, and the dense path as the last fallback. Rigid-body modes come out with frequency 0 (eigenvalues at round-off level
+/// iteration, and the dense path as the last fallback. A model of disconnected parts (no
+/// entry of `M` or `K` couples them: the separate bodies of a Craig-Bampton interior,
+/// whose only links are the fixed boundary DOFs, or identical bodies side by side) is
+/// solved part by part: the same eigenproblem at a fraction of the cost, and no
+/// eigenvalue shared by several parts can exceed the Lanczos block's multiplicity.
+/// Rigid-body modes come out with frequency 0 (eigenvalues at round-off level
 /// are clamped in `frequencies_hz`).
 pub fn natural_modes(m: &Sp, k: &Sp, n_modes: usize) -> Result<RealModes, FeError> {
     let n = m.nrows();
@@ -244,7 +249,13 @@ pub fn natural_modes(m: &Sp, k: &Sp, n_modes: usize) -> Result<RealModes, FeErro
     // tractions) has its undamped modes defined here as those of its symmetric part;
     // the skew part belongs to the complex modes, which keep the full K.
     let k = symmetric_part(k)?;
-    let k = k.as_ref();
+    by_parts(m, k.as_ref(), n_modes, connected_modes)
+}
+
+/// The lowest modes of one connected model: block Lanczos, then (from 1500 DOFs) the
+/// subspace iteration, for a few modes; the dense solver otherwise and as the fallback.
+fn connected_modes(m: &Sp, k: &Sp, n_modes: usize) -> Result<RealModes, FeError> {
+    let n = m.nrows();
     if n >= super::lanczos::LANCZOS_MIN_DOF
         && 4 * n_modes <= n
         && let Some(modes) = super::lanczos::lanczos_modes(m, k, n_modes)
@@ -257,7 +268,7 @@ pub fn natural_modes(m: &Sp, k: &Sp, n_modes: usize) -> Result<RealModes, FeErro
     {
         return Ok(modes);
     }
-    dense_modes(m, k, n_modes)
+    dense_modes_connected(m, k, n_modes)
 }
 
 /// `(K + K^T) / 2`, borrowed when `K` is symmetric already.
@@ -296,42 +307,56 @@ fn is_symmetric(a: &Sp) -> bool {
 /// split by a few Hz at speed), and a dense solve of 1500 DOFs takes about a second.
 pub(super) const SUBSPACE_MIN_DOF: usize = 1500;
 
-/// All-dense path of [`natural_modes`]. A model of several disconnected parts (no entry
-/// of `M` or `K` couples them: the separate bodies of a Craig-Bampton interior, whose
-/// only links are the fixed boundary DOFs) is solved part by part, exactly the same
-/// eigenproblem at a fraction of the cost (the sum of the parts' cubes instead of the
-/// cube of their sum); the modes of the parts are merged in ascending order.
+/// All-dense path of [`natural_modes`], part by part (see [`by_parts`]): the tests'
+/// reference.
+#[cfg(test)]
 pub(super) fn dense_modes(m: &Sp, k: &Sp, n_modes: usize) -> Result<RealModes, FeError> {
+    by_parts(m, k, n_modes, dense_modes_connected)
+}
+
+/// The lowest `n_modes` modes of a model, its disconnected parts (see [`components`])
+/// each solved alone by `solve` (its lowest `n_modes`, or all it has) and merged in
+/// ascending order (ties in the order of the parts); a connected model goes to `solve`
+/// whole. An error of a part that names a DOF names it in the whole model's numbering.
+fn by_parts(
+    m: &Sp,
+    k: &Sp,
+    n_modes: usize,
+    solve: fn(&Sp, &Sp, usize) -> Result<RealModes, FeError>,
+) -> Result<RealModes, FeError> {
     let n = m.nrows();
     let parts = components(m, k);
-    if parts.len() > 1 {
-        let nm = n_modes.min(n);
-        // (eigenvalue, part, column in the part's modes)
-        let mut all: Vec<(f64, usize, usize)> = Vec::new();
-        let mut solved = Vec::with_capacity(parts.len());
-        for (p, dofs) in parts.iter().enumerate() {
-            let mut local = vec![usize::MAX; n];
-            for (l, &d) in dofs.iter().enumerate() {
-                local[d] = l;
-            }
-            let (mp, kp) = (principal_block(m, dofs, &local)?, principal_block(k, dofs, &local)?);
-            let rm = dense_modes_connected(&mp, &kp, nm.min(dofs.len()))?;
-            all.extend(rm.eigenvalues.iter().enumerate().map(|(c, &l)| (l, p, c)));
-            solved.push(rm);
-        }
-        all.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
-        all.truncate(nm);
-        let mut shapes = Mat::<f64>::zeros(n, nm);
-        for (j, &(_, p, c)) in all.iter().enumerate() {
-            for (l, &d) in parts[p].iter().enumerate() {
-                shapes[(d, j)] = solved[p].shapes[(l, c)];
-            }
-        }
-        let eigenvalues: Vec<f64> = all.iter().map(|a| a.0).collect();
-        let frequencies_hz = eigenvalues.iter().map(|&l| l.max(0.0).sqrt() / (2.0 * PI)).collect();
-        return Ok(RealModes { eigenvalues, frequencies_hz, shapes });
+    if parts.len() == 1 {
+        return solve(m, k, n_modes);
     }
-    dense_modes_connected(m, k, n_modes)
+    let nm = n_modes.min(n);
+    // (eigenvalue, part, column in the part's modes)
+    let mut all: Vec<(f64, usize, usize)> = Vec::new();
+    let mut solved = Vec::with_capacity(parts.len());
+    for (p, dofs) in parts.iter().enumerate() {
+        let mut local = vec![usize::MAX; n];
+        for (l, &d) in dofs.iter().enumerate() {
+            local[d] = l;
+        }
+        let (mp, kp) = (principal_block(m, dofs, &local)?, principal_block(k, dofs, &local)?);
+        let rm = solve(&mp, &kp, nm.min(dofs.len())).map_err(|e| match e {
+            FeError::Singular { what, index, hint } => FeError::Singular { what, index: dofs[index.min(dofs.len() - 1)], hint },
+            e => e,
+        })?;
+        all.extend(rm.eigenvalues.iter().enumerate().map(|(c, &l)| (l, p, c)));
+        solved.push(rm);
+    }
+    all.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+    all.truncate(nm);
+    let mut shapes = Mat::<f64>::zeros(n, nm);
+    for (j, &(_, p, c)) in all.iter().enumerate() {
+        for (l, &d) in parts[p].iter().enumerate() {
+            shapes[(d, j)] = solved[p].shapes[(l, c)];
+        }
+    }
+    let eigenvalues: Vec<f64> = all.iter().map(|a| a.0).collect();
+    let frequencies_hz = eigenvalues.iter().map(|&l| l.max(0.0).sqrt() / (2.0 * PI)).collect();
+    Ok(RealModes { eigenvalues, frequencies_hz, shapes })
 }
 
 /// The connected parts of the graph of the DOFs coupled by an entry of `M` or `K`, each
@@ -446,6 +471,31 @@ mod tests {
             let in_a = (0..na).any(|i| parts.shapes[(i, j)] != 0.0);
             let in_b = (na..na + nb).any(|i| parts.shapes[(i, j)] != 0.0);
             assert!(in_a != in_b, "mode {j} spans both parts");
+        }
+    }
+
+    /// Three identical rotors side by side: every eigenvalue of a bending pair is
+    /// sixfold, beyond the Lanczos block; solved part by part, each appears three times.
+    #[test]
+    fn identical_disconnected_bodies_give_every_repeated_mode() {
+        let one = rotor(40, true).assemble().unwrap();
+        let n1 = one.mass.nrows();
+        let copies = |a: &Sp| {
+            let mut t = Vec::new();
+            for c in 0..3 {
+                for e in a.triplet_iter() {
+                    t.push(faer::sparse::Triplet::new(e.row + c * n1, e.col + c * n1, *e.val));
+                }
+            }
+            Sp::try_new_from_triplets(3 * n1, 3 * n1, &t).unwrap()
+        };
+        let (m, k) = (copies(&one.mass), copies(&one.stiffness));
+        let nm = 18;
+        let all = natural_modes(&m, &k, nm).unwrap();
+        let single = natural_modes(&one.mass, &one.stiffness, nm).unwrap();
+        for j in 0..nm {
+            let l1 = single.eigenvalues[j / 3];
+            assert!((all.eigenvalues[j] - l1).abs() <= 1e-10 * l1, "mode {j}: {} vs {l1}", all.eigenvalues[j]);
         }
     }
 
