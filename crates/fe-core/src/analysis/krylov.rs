@@ -25,7 +25,8 @@
 
 use faer::linalg::solvers::Solve;
 use faer::sparse::linalg::solvers::Lu;
-use faer::{Mat, c64};
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, MatMut, MatRef, Par, c64};
 
 use super::common::{Sp, norm1};
 
@@ -115,15 +116,21 @@ fn random_vector(len: usize, state: &mut u64) -> Vec<f64> {
         .collect()
 }
 
-/// Orthogonalises `w` against `basis` twice (classical Gram-Schmidt), accumulating the
-/// coefficients in `h`; returns the norm of what is left.
-fn orthogonalise(w: &mut [f64], basis: &[Vec<f64>], h: &mut [f64]) -> f64 {
-    for _ in 0..2 {
-        for (i, v) in basis.iter().enumerate() {
-            let c = dot(v, w);
-            h[i] += c;
-            for (wi, vi) in w.iter_mut().zip(v) {
-                *wi -= c * vi;
+/// Orthogonalises `w` against the columns of `basis` twice (classical Gram-Schmidt, as
+/// two matrix-vector products each time), accumulating the coefficients in `h`; returns
+/// the norm of what is left.
+fn orthogonalise(w: &mut [f64], basis: MatRef<'_, f64>, h: &mut [f64]) -> f64 {
+    let len = basis.ncols();
+    if len > 0 {
+        let mut c = vec![0.0; len];
+        for _ in 0..2 {
+            let wv = MatRef::from_column_major_slice(w, w.len(), 1);
+            matmul(MatMut::from_column_major_slice_mut(&mut c, len, 1), Accum::Replace, basis.transpose(), wv, 1.0, Par::Seq);
+            let cv = MatRef::from_column_major_slice(&c, len, 1);
+            let n = w.len();
+            matmul(MatMut::from_column_major_slice_mut(w, n, 1), Accum::Add, basis, cv, -1.0, Par::Seq);
+            for (hi, ci) in h.iter_mut().zip(&c) {
+                *hi += ci;
             }
         }
     }
@@ -213,7 +220,21 @@ pub(super) fn quadratic_modes(
 
     let dim = 2 * n;
     let max_dim = MAX_DIM.min(dim);
-    let mut basis: Vec<Vec<f64>> = Vec::with_capacity(max_dim + BLOCK);
+    // the basis, one column per vector (the first `len`)
+    // (room for 4 times the wanted modes at first, grown by halves up to the limit)
+    let cap_max = max_dim + BLOCK;
+    let mut basis = Mat::<f64>::zeros(dim, (8 * n_modes + 40).min(cap_max));
+    let mut len = 0;
+    let push = |basis: &mut Mat<f64>, len: &mut usize, v: &[f64], r: f64| {
+        if *len == basis.ncols() {
+            let cap = (*len + *len / 2).max(*len + 1).min(cap_max);
+            basis.resize_with(dim, cap, |_, _| 0.0);
+        }
+        for (d, e) in basis.col_mut(*len).iter_mut().zip(v) {
+            *d = e / r;
+        }
+        *len += 1;
+    };
     // start block, orthonormalised (a dependent column is replaced by a random one)
     for j in 0..BLOCK.min(dim) {
         let mut v = match start {
@@ -221,15 +242,14 @@ pub(super) fn quadratic_modes(
             _ => random_vector(dim, &mut state),
         };
         let n0 = norm2(&v);
-        let mut h = vec![0.0; basis.len()];
-        let mut r = orthogonalise(&mut v, &basis, &mut h);
+        let mut h = vec![0.0; len];
+        let mut r = orthogonalise(&mut v, basis.subcols(0, len), &mut h);
         if r.is_nan() || r <= 1e-8 * n0 {
             v = random_vector(dim, &mut state);
-            h = vec![0.0; basis.len()];
-            r = orthogonalise(&mut v, &basis, &mut h);
+            h = vec![0.0; len];
+            r = orthogonalise(&mut v, basis.subcols(0, len), &mut h);
         }
-        v.iter_mut().for_each(|e| *e /= r);
-        basis.push(v);
+        push(&mut basis, &mut len, &v, r);
     }
     // H: (max_dim + BLOCK) x max_dim band Hessenberg, T V_m = V_{m+b} H
     let mut H = Mat::<f64>::zeros(max_dim + BLOCK, max_dim);
@@ -237,32 +257,38 @@ pub(super) fn quadratic_modes(
     let first_check = (2 * want + 10).min(max_dim);
     let mut next_check = first_check;
     let mut w = vec![0.0; dim];
+    let mut v = vec![0.0; dim];
     for kcol in 0..max_dim {
-        op.apply(&basis[kcol], &mut w);
+        for (d, e) in v.iter_mut().zip(basis.col(kcol).iter()) {
+            *d = *e;
+        }
+        op.apply(&v, &mut w);
         let n0 = norm2(&w);
-        let mut h = vec![0.0; basis.len()];
-        let mut r = orthogonalise(&mut w, &basis, &mut h);
+        let mut h = vec![0.0; len];
+        let mut r = orthogonalise(&mut w, basis.subcols(0, len), &mut h);
         for (i, hi) in h.iter().enumerate() {
             H[(i, kcol)] = *hi;
         }
-        let full = basis.len() >= dim;
+        let full = len >= dim;
         if !full {
             if r > 1e-12 * n0 {
-                H[(basis.len(), kcol)] = r;
+                H[(len, kcol)] = r;
             } else {
                 // invariant subspace (or deflation within the block): continue with a
                 // random direction, which does not enter T V_m = V_{m+b} H
                 w = random_vector(dim, &mut state);
-                let mut h2 = vec![0.0; basis.len()];
-                r = orthogonalise(&mut w, &basis, &mut h2);
+                let mut h2 = vec![0.0; len];
+                r = orthogonalise(&mut w, basis.subcols(0, len), &mut h2);
             }
-            basis.push(w.iter().map(|e| e / r).collect());
+            push(&mut basis, &mut len, &w, r);
         }
         let m_cur = kcol + 1;
         if m_cur == next_check || m_cur == max_dim || (full && m_cur == dim) {
-            next_check = m_cur + 10;
+            // every 10 vectors, then every quarter more (each check is a dense
+            // Hessenberg eigen-solution of the projected matrix)
+            next_check = m_cur + (m_cur / 4).max(10);
             let exact = m_cur >= dim;
-            if let Some(found) = ritz_pairs(&H, &basis, m_cur, n, want, exact, m, c, k, (nm, nc, nk)) {
+            if let Some(found) = ritz_pairs(&H, basis.as_ref(), m_cur, n, want, exact, m, c, k, (nm, nc, nk)) {
                 let (vals, X, z) = found;
                 // warm start for a nearby problem: the real and imaginary parts of the
                 // sum of the converged vectors
@@ -297,7 +323,7 @@ pub(super) fn quadratic_modes(
 #[allow(clippy::too_many_arguments)]
 fn ritz_pairs(
     H: &Mat<f64>,
-    basis: &[Vec<f64>],
+    basis: MatRef<'_, f64>,
     m_cur: usize,
     n: usize,
     want: usize,
@@ -378,9 +404,9 @@ fn ritz_pairs(
         }
         let lam = c64::new(1.0, 0.0) / *th;
         let mut z = vec![c64::new(0.0, 0.0); dim];
-        for (j, v) in basis.iter().take(m_cur).enumerate() {
+        for j in 0..m_cur {
             let sj = coef[j];
-            for (zi, vi) in z.iter_mut().zip(v) {
+            for (zi, vi) in z.iter_mut().zip(basis.col(j).iter()) {
                 *zi += sj * *vi;
             }
         }
