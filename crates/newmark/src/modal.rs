@@ -48,6 +48,7 @@
 //! dense step map. It also checks that `Y g_f` reproduces `S`.
 
 use std::ops::ControlFlow;
+use std::sync::Arc;
 
 use faer::diag::Diag;
 use faer::dyn_stack::{MemBuffer, MemStack};
@@ -347,6 +348,18 @@ pub struct ModalIntegrator {
     opts: NewtonOptions,
     sel: Selection,
     np: usize,
+    /// The constant matrices of the recurrence, shared by the clones (a copy of a
+    /// prepared integrator for another run costs no matrix copy).
+    mx: Arc<Matrices>,
+    cond: f64,
+    cn: Condensed,
+    q_new: Vec<f64>,
+    lw: Vec<f64>,
+    load_buf: Vec<f64>,
+}
+
+/// The constant matrices of a [`ModalIntegrator`].
+struct Matrices {
     /// `c` of each pair, then the real eigenvalues (length np + nreal).
     diag_c: Vec<f64>,
     /// `d` of each pair.
@@ -367,11 +380,6 @@ pub struct ModalIntegrator {
     damp: Mat<f64>,
     stiff: Mat<f64>,
     loads: Mat<f64>,
-    cond: f64,
-    cn: Condensed,
-    q_new: Vec<f64>,
-    lw: Vec<f64>,
-    load_buf: Vec<f64>,
 }
 
 /// What [`ModalIntegrator::new`] computes from the system before the eigen-solution.
@@ -593,19 +601,21 @@ impl ModalIntegrator {
             opts,
             sel: t,
             np: eig.pairs.len(),
-            diag_c: md.diag_c,
-            diag_d: md.diag_d,
-            e_mat: md.e_mat,
-            g_f: md.g_f,
-            g_u: md.g_u,
-            y_t: md.y_t,
-            w: eig.w,
-            w_lu,
-            a_mat,
-            mass_lu,
-            damp,
-            stiff,
-            loads,
+            mx: Arc::new(Matrices {
+                diag_c: md.diag_c,
+                diag_d: md.diag_d,
+                e_mat: md.e_mat,
+                g_f: md.g_f,
+                g_u: md.g_u,
+                y_t: md.y_t,
+                w: eig.w,
+                w_lu,
+                a_mat,
+                mass_lu,
+                damp,
+                stiff,
+                loads,
+            }),
             cond,
             cn: Condensed::new(s_mat, msel, 1.0),
             q_new: vec![0.0; n2],
@@ -694,10 +704,10 @@ impl ModalIntegrator {
         }
         let h2 = 0.5 * self.dt;
         let mut z = Mat::<f64>::from_fn(2 * r, 1, |i, _| if i < r { x0[i] } else { h2 * v0[i - r] });
-        self.w_lu.solve(z.as_mut());
+        self.mx.w_lu.solve(z.as_mut());
         let mut q: Vec<f64> = (0..2 * r).map(|i| z[(i, 0)]).collect();
         if m > 0 {
-            product(&self.g_f, 2 * r, m, &f, 1.0, Accum::Add, &mut q);
+            product(&self.mx.g_f, 2 * r, m, &f, 1.0, Accum::Add, &mut q);
         }
         nl.accept(t0, &y);
         Ok(ModalState { t: t0, y, f_nl: f, jac, f_ext: u0.to_vec(), steps: 0, q, t_start: t0 })
@@ -741,7 +751,7 @@ impl ModalIntegrator {
         // q_{n+1} = D q_n - (D + I) g_f f_n + g_u (u_n + u_{n+1})
         {
             let (q, qn) = (&state.q, &mut self.q_new);
-            let (c, d) = (&self.diag_c, &self.diag_d);
+            let (c, d) = (&self.mx.diag_c, &self.mx.diag_d);
             for k in 0..np {
                 let (a, b) = (q[k], q[np + k]);
                 qn[k] = c[k] * a + d[k] * b;
@@ -754,11 +764,11 @@ impl ModalIntegrator {
         for k in 0..self.p {
             self.lw[k] = state.f_ext[k] + load_next[k];
         }
-        product(&self.g_u, n2, self.p, &self.lw, 1.0, Accum::Add, &mut self.q_new);
+        product(&self.mx.g_u, n2, self.p, &self.lw, 1.0, Accum::Add, &mut self.q_new);
         let mut info = StepInfo::default();
         if m > 0 {
-            product(&self.e_mat, n2, m, &state.f_nl, -1.0, Accum::Add, &mut self.q_new);
-            product_t(&self.y_t, n2, m, &self.q_new, &mut self.cn.y0);
+            product(&self.mx.e_mat, n2, m, &state.f_nl, -1.0, Accum::Add, &mut self.q_new);
+            product_t(&self.mx.y_t, n2, m, &self.q_new, &mut self.cn.y0);
             if first_non_finite(&self.cn.y0) {
                 return Err(NewmarkError::NonFinite { time: t1, quantity: "y0" });
             }
@@ -849,12 +859,12 @@ impl ModalIntegrator {
                 (&mut rq[o * n2..(o + 1) * n2], &mut rf[o * m..(o + 1) * m], &mut ru[o * p..(o + 1) * p]);
             match *out {
                 Output::Displacement(i) => {
-                    (0..n2).for_each(|c| rq[c] = self.w[(i, c)]);
-                    (0..m).for_each(|j| rf[j] = -self.a_mat[(i, j)]);
+                    (0..n2).for_each(|c| rq[c] = self.mx.w[(i, c)]);
+                    (0..m).for_each(|j| rf[j] = -self.mx.a_mat[(i, j)]);
                 }
                 Output::Velocity(i) => {
-                    (0..n2).for_each(|c| rq[c] = rv * self.w[(r + i, c)]);
-                    (0..m).for_each(|j| rf[j] = -rv * self.a_mat[(i, j)]);
+                    (0..n2).for_each(|c| rq[c] = rv * self.mx.w[(r + i, c)]);
+                    (0..m).for_each(|j| rf[j] = -rv * self.mx.a_mat[(i, j)]);
                 }
                 Output::Acceleration(i) => self.acceleration_row(i, rq, rf, ru),
             }
@@ -869,20 +879,20 @@ impl ModalIntegrator {
         let rv = 2.0 / self.dt;
         let mut g = Mat::<f64>::zeros(r, 1);
         g[(i, 0)] = 1.0;
-        self.mass_lu.solve_transpose(g.as_mut());
-        let kg = mul(self.stiff.transpose(), g.as_ref());
-        let cg = mul(self.damp.transpose(), g.as_ref());
+        self.mx.mass_lu.solve_transpose(g.as_mut());
+        let kg = mul(self.mx.stiff.transpose(), g.as_ref());
+        let cg = mul(self.mx.damp.transpose(), g.as_ref());
         for c in 0..n2 {
-            rq[c] = -(0..r).map(|j| kg[(j, 0)] * self.w[(j, c)] + rv * cg[(j, 0)] * self.w[(r + j, c)]).sum::<f64>();
+            rq[c] = -(0..r).map(|j| kg[(j, 0)] * self.mx.w[(j, c)] + rv * cg[(j, 0)] * self.mx.w[(r + j, c)]).sum::<f64>();
         }
         let gv: Vec<f64> = (0..r).map(|j| g[(j, 0)]).collect();
         let mut tg = vec![0.0; m];
         self.sel.apply(&gv, &mut tg);
         for jf in 0..m {
-            rf[jf] = (0..r).map(|j| (kg[(j, 0)] + rv * cg[(j, 0)]) * self.a_mat[(j, jf)]).sum::<f64>() - tg[jf];
+            rf[jf] = (0..r).map(|j| (kg[(j, 0)] + rv * cg[(j, 0)]) * self.mx.a_mat[(j, jf)]).sum::<f64>() - tg[jf];
         }
         for (jp, u) in ru.iter_mut().enumerate() {
-            *u = (0..r).map(|j| g[(j, 0)] * self.loads[(j, jp)]).sum::<f64>();
+            *u = (0..r).map(|j| g[(j, 0)] * self.mx.loads[(j, jp)]).sum::<f64>();
         }
     }
 
@@ -892,21 +902,21 @@ impl ModalIntegrator {
         let (r, n2, m) = (self.r, 2 * self.r, self.m);
         let mut xi = st.q.clone();
         if m > 0 {
-            product(&self.g_f, n2, m, &st.f_nl, -1.0, Accum::Add, &mut xi);
+            product(&self.mx.g_f, n2, m, &st.f_nl, -1.0, Accum::Add, &mut xi);
         }
-        let zm = mul(self.w.as_ref(), MatRef::from_column_major_slice(&xi, n2, 1));
+        let zm = mul(self.mx.w.as_ref(), MatRef::from_column_major_slice(&xi, n2, 1));
         let z: Vec<f64> = (0..n2).map(|i| zm[(i, 0)]).collect();
         let x = z[..r].to_vec();
         let v: Vec<f64> = z[r..].iter().map(|w| 2.0 / self.dt * w).collect();
         let mut g = Mat::<f64>::zeros(r, 1);
         for j in 0..r {
-            g[(j, 0)] = (0..self.p).map(|k| self.loads[(j, k)] * st.f_ext[k]).sum::<f64>()
-                - (0..r).map(|k| self.damp[(j, k)] * v[k] + self.stiff[(j, k)] * x[k]).sum::<f64>();
+            g[(j, 0)] = (0..self.p).map(|k| self.mx.loads[(j, k)] * st.f_ext[k]).sum::<f64>()
+                - (0..r).map(|k| self.mx.damp[(j, k)] * v[k] + self.mx.stiff[(j, k)] * x[k]).sum::<f64>();
         }
         let mut gv: Vec<f64> = (0..r).map(|j| g[(j, 0)]).collect();
         self.sel.apply_transpose_add(&st.f_nl, -1.0, &mut gv);
         let mut gm = Mat::<f64>::from_fn(r, 1, |j, _| gv[j]);
-        self.mass_lu.solve(gm.as_mut());
+        self.mx.mass_lu.solve(gm.as_mut());
         State {
             t: st.t,
             x,

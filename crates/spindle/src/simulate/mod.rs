@@ -163,6 +163,7 @@ impl Pending {
         (x0, v0, u0): (&[f64], &[f64], &[f64]),
         taps: &[(usize, Quantity)],
         nl: &mut BearingForces,
+        output_map: &dyn Fn(&newmark::ModalIntegrator, &[Output]) -> Result<newmark::OutputMap>,
     ) -> Result<Engine> {
         Ok(match self {
             Pending::Full(i) => {
@@ -182,7 +183,7 @@ impl Pending {
                         Quantity::Acceleration => Output::Acceleration(i),
                     })
                     .collect();
-                let outputs = integ.output_map(&outs)?;
+                let outputs = output_map(&integ, &outs)?;
                 let values = vec![0.0; outs.len()];
                 Engine::Modal(Box::new(ModalRun { integ: *integ, state, outputs, values, physical: OnceCell::new() }))
             }
@@ -321,7 +322,7 @@ impl Simulation {
         if let Some(slip) = &case.slip {
             nl.set_slip(slip, cage_phase, grid.nsteps as f64 * grid.dt);
         }
-        let engine = pending.start((&q0, &qv0, &f0), &taps, &mut nl)?;
+        let engine = pending.start((&q0, &qv0, &f0), &taps, &mut nl, &|i, o| p.output_map(i, o))?;
         Ok(Simulation {
             engine,
             nl,

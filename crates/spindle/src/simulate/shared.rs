@@ -98,6 +98,9 @@ pub struct Prepared {
     /// responses of the start state (computed by the first case with an unbalance; the
     /// error as text, reported by every such case).
     start_solver: std::sync::OnceLock<std::result::Result<fe_core::analysis::HarmonicSolver, String>>,
+    /// The modal recurrence's output rows of the runs so far, by their outputs (every
+    /// case of a group records the same probes: computed once).
+    output_maps: std::sync::Mutex<Vec<(Vec<newmark::Output>, newmark::OutputMap)>>,
 }
 
 impl Prepared {
@@ -167,7 +170,24 @@ impl Prepared {
             reduced,
             nsteps: grid.nsteps,
             start_solver: std::sync::OnceLock::new(),
+            output_maps: std::sync::Mutex::new(Vec::new()),
         })
+    }
+
+    /// The output rows of `outs` for `integ` (a copy of this preparation's modal
+    /// integrator, whose matrices it shares), computed by the first run that asks.
+    pub(super) fn output_map(
+        &self,
+        integ: &newmark::ModalIntegrator,
+        outs: &[newmark::Output],
+    ) -> Result<newmark::OutputMap> {
+        let mut maps = self.output_maps.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some((_, m)) = maps.iter().find(|(o, _)| o == outs) {
+            return Ok(m.clone());
+        }
+        let m = integ.output_map(outs)?;
+        maps.push((outs.to_vec(), m.clone()));
+        Ok(m)
     }
 
     /// The dynamic stiffness of the linearised system with the Rayleigh damping at the
