@@ -41,7 +41,7 @@ use std::f64::consts::PI;
 
 use faer::linalg::solvers::Solve;
 use faer::linalg::triangular_solve::solve_upper_triangular_in_place;
-use faer::sparse::{SparseColMat, Triplet};
+use faer::sparse::SparseColMat;
 use faer::{Mat, Par, Side};
 
 use crate::FeError;
@@ -494,19 +494,7 @@ fn boundary_positions(boundary: &[usize], n: usize) -> Result<Vec<Option<usize>>
 
 /// The interior block `A_ii` as a sparse matrix on the interior numbering `local`.
 fn interior_block(a: &Sp, interior: &[usize], local: &[usize]) -> Result<Sp, FeError> {
-    let ni = interior.len();
-    let mut trip = Vec::new();
-    for (lj, &j) in interior.iter().enumerate() {
-        let cp = a.symbolic().col_ptr();
-        let ri = a.symbolic().row_idx();
-        for q in cp[j]..cp[j + 1] {
-            let li = local[ri[q]];
-            if li != usize::MAX {
-                trip.push(Triplet::new(li, lj, a.val()[q]));
-            }
-        }
-    }
-    Sp::try_new_from_triplets(ni, ni, &trip).map_err(|_| FeError::Numerical("CraigBampton: interior block"))
+    crate::sparse::principal_block(a, interior, local, "CraigBampton: interior block")
 }
 
 /// Static constraint modes `Psi = -K_ii^{-1} K_ib` (`n_i x n_b`) by sparse Cholesky.

@@ -86,6 +86,30 @@ pub fn mul_vec_to(a: &SparseMat, x: &[f64], y: &mut [f64]) {
     );
 }
 
+/// The principal block `A[dofs, dofs]` on the numbering `local` (`local[d]` is the
+/// position of DOF `d` in `dofs`, `usize::MAX` outside): the interior block of a
+/// Craig-Bampton reduction, a disconnected part of a model. `what` names the block in
+/// the error.
+pub(crate) fn principal_block(
+    a: &SparseMat,
+    dofs: &[usize],
+    local: &[usize],
+    what: &'static str,
+) -> Result<SparseMat, FeError> {
+    let cp = a.symbolic().col_ptr();
+    let ri = a.symbolic().row_idx();
+    let mut trip = Vec::new();
+    for (lj, &j) in dofs.iter().enumerate() {
+        for q in cp[j]..cp[j + 1] {
+            let li = local[ri[q]];
+            if li != usize::MAX {
+                trip.push(Triplet::new(li, lj, a.val()[q]));
+            }
+        }
+    }
+    SparseMat::try_new_from_triplets(dofs.len(), dofs.len(), &trip).map_err(|_| FeError::Numerical(what))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -883,7 +883,8 @@ impl ModalIntegrator {
         let kg = mul(self.mx.stiff.transpose(), g.as_ref());
         let cg = mul(self.mx.damp.transpose(), g.as_ref());
         for c in 0..n2 {
-            rq[c] = -(0..r).map(|j| kg[(j, 0)] * self.mx.w[(j, c)] + rv * cg[(j, 0)] * self.mx.w[(r + j, c)]).sum::<f64>();
+            rq[c] =
+                -(0..r).map(|j| kg[(j, 0)] * self.mx.w[(j, c)] + rv * cg[(j, 0)] * self.mx.w[(r + j, c)]).sum::<f64>();
         }
         let gv: Vec<f64> = (0..r).map(|j| g[(j, 0)]).collect();
         let mut tg = vec![0.0; m];

@@ -74,6 +74,24 @@ pub fn sparse_times_dense(A: &Sp, x: MatRef<'_, f64>) -> Mat<f64> {
     y
 }
 
+/// Dot product of two slices (sequential, in order).
+pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Deterministic pseudo-random vector (xorshift) of entries in [-0.5, 0.5): the start
+/// blocks of the Krylov solvers.
+pub(super) fn random_vector(len: usize, state: &mut u64) -> Vec<f64> {
+    (0..len)
+        .map(|_| {
+            *state ^= *state << 13;
+            *state ^= *state >> 7;
+            *state ^= *state << 17;
+            (*state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        })
+        .collect()
+}
+
 /// Matrix 1-norm (max column sum).
 pub(super) fn norm1(a: &Sp) -> f64 {
     let cp = a.symbolic().col_ptr();

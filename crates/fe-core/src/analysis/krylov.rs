@@ -23,12 +23,12 @@
 //! and gives up (`None`, the caller falls back to a dense or modal-basis solution) past
 //! [`MAX_DIM`] vectors, when `K` is singular (a free rigid-body motion) or numerically so.
 
+use faer::linalg::matmul::matmul;
 use faer::linalg::solvers::Solve;
 use faer::sparse::linalg::solvers::Lu;
-use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatMut, MatRef, Par, c64};
 
-use super::common::{Sp, norm1};
+use super::common::{Sp, dot, norm1, random_vector};
 
 /// Block size of the Arnoldi process: the largest multiplicity of an eigenvalue that is
 /// found in full (2: the y and z planes of an axisymmetric rotor).
@@ -96,24 +96,8 @@ fn sparse_mv(a: &Sp, x: &[f64], out: &mut [f64], accumulate: bool) {
     }
 }
 
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
 fn norm2(a: &[f64]) -> f64 {
     dot(a, a).sqrt()
-}
-
-/// Deterministic pseudo-random vector (xorshift) of entries in [-0.5, 0.5).
-fn random_vector(len: usize, state: &mut u64) -> Vec<f64> {
-    (0..len)
-        .map(|_| {
-            *state ^= *state << 13;
-            *state ^= *state >> 7;
-            *state ^= *state << 17;
-            (*state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        })
-        .collect()
 }
 
 /// Orthogonalises `w` against the columns of `basis` twice (classical Gram-Schmidt, as
@@ -125,7 +109,14 @@ fn orthogonalise(w: &mut [f64], basis: MatRef<'_, f64>, h: &mut [f64]) -> f64 {
         let mut c = vec![0.0; len];
         for _ in 0..2 {
             let wv = MatRef::from_column_major_slice(w, w.len(), 1);
-            matmul(MatMut::from_column_major_slice_mut(&mut c, len, 1), Accum::Replace, basis.transpose(), wv, 1.0, Par::Seq);
+            matmul(
+                MatMut::from_column_major_slice_mut(&mut c, len, 1),
+                Accum::Replace,
+                basis.transpose(),
+                wv,
+                1.0,
+                Par::Seq,
+            );
             let cv = MatRef::from_column_major_slice(&c, len, 1);
             let n = w.len();
             matmul(MatMut::from_column_major_slice_mut(w, n, 1), Accum::Add, basis, cv, -1.0, Par::Seq);

@@ -26,11 +26,12 @@
 
 use std::f64::consts::PI;
 
-use faer::{Col, Mat};
 use faer::linalg::solvers::Solve;
+use faer::{Col, Mat};
 
-use super::common::{DENSE_MEMORY_LIMIT, Sp};
+use super::common::{DENSE_MEMORY_LIMIT, Sp, dot, random_vector};
 use super::real_modes::{RealModes, shifted_cholesky, sparse_diag, symmetric_eigen};
+use crate::sparse::mul_vec_to;
 
 /// Block size: the largest multiplicity of an eigenvalue that is found in full.
 pub(super) const BLOCK: usize = 4;
@@ -160,7 +161,7 @@ impl Basis {
         let n = w.nrows();
         let len = self.len;
         let mut coef = vec![0.0; len + 1];
-        let n0 = m_norm(m, &w);
+        let n0 = m_norm(m, &w).0;
         let orth = |w: &mut Col<f64>, coef: &mut [f64]| {
             for _ in 0..2 {
                 let c: Col<f64> = self.mv.subcols(0, len).transpose() * &*w;
@@ -171,7 +172,7 @@ impl Basis {
             }
         };
         orth(&mut w, &mut coef);
-        let mut beta = m_norm(m, &w);
+        let (mut beta, mut mw) = m_norm(m, &w);
         if !(beta.is_finite() && n0.is_finite()) {
             return None;
         }
@@ -179,10 +180,10 @@ impl Basis {
             let mut tries = 0;
             loop {
                 w = Col::from_iter(random_vector(n, state));
-                let r0 = m_norm(m, &w);
+                let r0 = m_norm(m, &w).0;
                 let mut scratch = vec![0.0; len + 1];
                 orth(&mut w, &mut scratch);
-                beta = m_norm(m, &w);
+                (beta, mw) = m_norm(m, &w);
                 if beta > 1e-8 * r0 {
                     break;
                 }
@@ -195,14 +196,14 @@ impl Basis {
         } else {
             coef[len] = beta;
         }
+        // the new vector and its M product (that of the norm), normalised
         w /= faer::Scale(beta);
+        mw.iter_mut().for_each(|e| *e /= beta);
         if len == self.v.ncols() {
             let cap = (len + len / 2).max(len + 1).min(self.max);
             self.v.resize_with(n, cap, |_, _| 0.0);
             self.mv.resize_with(n, cap, |_, _| 0.0);
         }
-        let mut mw = vec![0.0; n];
-        sparse_mv(m, slice(&w), &mut mw);
         self.v.col_mut(len).copy_from(&w);
         for (d, s) in self.mv.col_mut(len).iter_mut().zip(&mw) {
             *d = *s;
@@ -217,42 +218,11 @@ fn slice(w: &Col<f64>) -> &[f64] {
     w.try_as_col_major().expect("an owned column is contiguous").as_slice()
 }
 
-/// `sqrt(w^T M w)`.
-fn m_norm(m: &Sp, w: &Col<f64>) -> f64 {
+/// `sqrt(w^T M w)` and `M w`.
+fn m_norm(m: &Sp, w: &Col<f64>) -> (f64, Vec<f64>) {
     let mut mw = vec![0.0; w.nrows()];
-    sparse_mv(m, slice(w), &mut mw);
-    dot(slice(w), &mw).max(0.0).sqrt()
-}
-
-/// `out = A x` for sparse CSC `A`.
-fn sparse_mv(a: &Sp, x: &[f64], out: &mut [f64]) {
-    out.iter_mut().for_each(|o| *o = 0.0);
-    let cp = a.symbolic().col_ptr();
-    let ri = a.symbolic().row_idx();
-    let val = a.val();
-    for (j, &xj) in x.iter().enumerate() {
-        if xj != 0.0 {
-            for q in cp[j]..cp[j + 1] {
-                out[ri[q]] += val[q] * xj;
-            }
-        }
-    }
-}
-
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
-/// Deterministic pseudo-random vector (xorshift) of entries in [-0.5, 0.5).
-fn random_vector(len: usize, state: &mut u64) -> Vec<f64> {
-    (0..len)
-        .map(|_| {
-            *state ^= *state << 13;
-            *state ^= *state >> 7;
-            *state ^= *state << 17;
-            (*state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        })
-        .collect()
+    mul_vec_to(m, slice(w), &mut mw);
+    (dot(slice(w), &mw).max(0.0).sqrt(), mw)
 }
 
 #[cfg(test)]

@@ -154,7 +154,11 @@ pub(super) fn sparse_diag(a: &Sp, i: usize) -> f64 {
 /// Sparse Cholesky factor of `K - sigma M` for the first shift `sigma = -rel t`,
 /// `rel` in `1e-8, 1e-6, 1e-4, 1e-2`, that makes it positive definite (`t = max K_ii /
 /// M_ii`), with that shift; `None` if none does.
-pub(super) fn shifted_cholesky(m: &Sp, k: &Sp, t: f64) -> Option<(f64, faer::sparse::linalg::solvers::Llt<usize, f64>)> {
+pub(super) fn shifted_cholesky(
+    m: &Sp,
+    k: &Sp,
+    t: f64,
+) -> Option<(f64, faer::sparse::linalg::solvers::Llt<usize, f64>)> {
     for rel in [1e-8, 1e-6, 1e-4, 1e-2] {
         let sigma = -rel * t;
         let shifted = k + &(m * faer::Scale(-sigma));
@@ -338,9 +342,12 @@ fn by_parts(
         for (l, &d) in dofs.iter().enumerate() {
             local[d] = l;
         }
-        let (mp, kp) = (principal_block(m, dofs, &local)?, principal_block(k, dofs, &local)?);
+        let block = |a: &Sp| crate::sparse::principal_block(a, dofs, &local, "natural_modes: a part of the model");
+        let (mp, kp) = (block(m)?, block(k)?);
         let rm = solve(&mp, &kp, nm.min(dofs.len())).map_err(|e| match e {
-            FeError::Singular { what, index, hint } => FeError::Singular { what, index: dofs[index.min(dofs.len() - 1)], hint },
+            FeError::Singular { what, index, hint } => {
+                FeError::Singular { what, index: dofs[index.min(dofs.len() - 1)], hint }
+            }
             e => e,
         })?;
         all.extend(rm.eigenvalues.iter().enumerate().map(|(c, &l)| (l, p, c)));
@@ -394,23 +401,6 @@ fn components(m: &Sp, k: &Sp) -> Vec<Vec<usize>> {
         parts[index[r]].push(d);
     }
     parts
-}
-
-/// The block `A[dofs, dofs]` as a sparse matrix on the numbering `local`
-/// (`usize::MAX` outside `dofs`).
-fn principal_block(a: &Sp, dofs: &[usize], local: &[usize]) -> Result<Sp, FeError> {
-    let cp = a.symbolic().col_ptr();
-    let ri = a.symbolic().row_idx();
-    let mut trip = Vec::new();
-    for (lj, &j) in dofs.iter().enumerate() {
-        for q in cp[j]..cp[j + 1] {
-            let li = local[ri[q]];
-            if li != usize::MAX {
-                trip.push(faer::sparse::Triplet::new(li, lj, a.val()[q]));
-            }
-        }
-    }
-    Sp::try_new_from_triplets(dofs.len(), dofs.len(), &trip).map_err(|_| FeError::Numerical("sparse pattern"))
 }
 
 /// [`dense_modes`] of one connected model.

@@ -453,7 +453,24 @@ mod tests {
             let exp = |t: &str| t.split('e').nth(1).unwrap().to_string();
             assert_eq!((sig(ours), exp(ours)), (sig(&theirs), exp(&theirs)), "{ours} against {theirs}");
         };
-        for v in [0.0, -0.0, 1.0, -1.0, 0.5, 2e-5, 1e3, 1e21, 1e22, 1e-7, 123456.789, f64::MAX, f64::MIN_POSITIVE, 5e-324, -5e-324, 1.0 / 3.0] {
+        for v in [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            0.5,
+            2e-5,
+            1e3,
+            1e21,
+            1e22,
+            1e-7,
+            123456.789,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            5e-324,
+            -5e-324,
+            1.0 / 3.0,
+        ] {
             check(v);
         }
         for e in -320..=308 {

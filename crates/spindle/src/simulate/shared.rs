@@ -194,7 +194,9 @@ impl Prepared {
     /// spin frequency `|omega|`, factorised once (see [`prepare::start_state`]).
     pub(super) fn start_solver(&self) -> Result<&fe_core::analysis::HarmonicSolver> {
         self.start_solver
-            .get_or_init(|| prepare::start_solver(&self.lin_t, (self.fit.0, self.fit.1), self.w_abs).map_err(|e| e.to_string()))
+            .get_or_init(|| {
+                prepare::start_solver(&self.lin_t, (self.fit.0, self.fit.1), self.w_abs).map_err(|e| e.to_string())
+            })
             .as_ref()
             .map_err(|e| Error::Solve(e.clone()))
     }
