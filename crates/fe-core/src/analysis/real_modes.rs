@@ -483,6 +483,8 @@ mod tests {
         let nm = 18;
         let all = natural_modes(&m, &k, nm).unwrap();
         let single = natural_modes(&one.mass, &one.stiffness, nm).unwrap();
+        // each part and the single rotor go through the same solver on the same matrices:
+        // agreement to round-off of the 1e-11 Lanczos residual, 1e-10 leaves a margin
         for j in 0..nm {
             let l1 = single.eigenvalues[j / 3];
             assert!((all.eigenvalues[j] - l1).abs() <= 1e-10 * l1, "mode {j}: {} vs {l1}", all.eigenvalues[j]);
