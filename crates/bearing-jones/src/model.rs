@@ -9,6 +9,7 @@ use std::f64::consts::PI;
 type V2 = Vector2<f64>;
 type M2 = Matrix2<f64>;
 
+pub(crate) mod lanes;
 #[cfg(test)]
 pub(crate) mod reference;
 
@@ -179,6 +180,20 @@ pub(crate) fn wrap_2pi(angle: f64) -> f64 {
     if w >= tau || w < 0.0 { 0.0 } else { w }
 }
 
+/// The inverse of a 2x2 matrix by its adjugate and one reciprocal of the determinant,
+/// `None` if the determinant is zero. (One division instead of nalgebra's four: the
+/// divisions are the per-ball solve's bottleneck.) [`lanes`] computes the same.
+#[inline(always)]
+fn inverse2(m: &M2) -> Option<M2> {
+    let (m11, m12, m21, m22) = (m[(0, 0)], m[(0, 1)], m[(1, 0)], m[(1, 1)]);
+    let det = m11 * m22 - m21 * m12;
+    if det == 0.0 {
+        return None;
+    }
+    let r = 1.0 / det;
+    Some(M2::new(m22 * r, -m12 * r, -m21 * r, m11 * r))
+}
+
 /// The point `rho (sin th, cos th)`.
 #[inline(always)]
 fn polar(th: f64, rho: f64) -> V2 {
@@ -250,6 +265,10 @@ pub struct BearingState {
     pitch: Vec<(f64, f64)>,
     /// Newton iterations spent in the last `evaluate` (all balls).
     pub iterations: usize,
+    /// The ball loads of the last evaluation's speed, with the bearing constants they
+    /// were computed from (recomputed when either differs).
+    #[cfg_attr(feature = "serde", serde(skip))]
+    env: Option<([u64; 4], BallEnv)>,
 }
 
 impl BearingState {
@@ -595,6 +614,7 @@ impl Bearing {
             sens: vec![[0.0; 4]; self.z],
             pitch: (0..self.z).map(|k| self.pitch_angle(k).sin_cos()).collect(),
             iterations: 0,
+            env: None,
         }
     }
 
@@ -852,7 +872,7 @@ impl Bearing {
                 if scale == 1.0 { env.sink } else { (env.fc * scale / self.hertz_outer.stiffness).powf(2.0 / 3.0) };
             return Step::Moved(dir * (gaps.1 + sink));
         }
-        let Some(inv) = (ci.g + co.g).try_inverse() else { return Step::Fail };
+        let Some(inv) = inverse2(&(ci.g + co.g)) else { return Step::Fail };
         let dx = inv * r;
         if dx.norm_squared() <= (1e-13 * self.d).powi(2) {
             // carry the contacts along unless the step changes a load by more than
@@ -1168,13 +1188,19 @@ impl Bearing {
     #[inline(always)]
     fn frame(&self, sp: f64, cp: f64, delta: &[f64; 5]) -> ([f64; 5], [f64; 5], V2) {
         let s = self.sign;
-        let srg = s * self.r_groove_inner;
-        let ta = [s, 0.0, 0.0, srg * sp, -srg * cp];
-        let tr = [0.0, cp, sp, 0.0, 0.0];
+        let (ta, tr) = self.rows(sp, cp);
         // T_k delta with the zeros of T_k skipped
         let ua = s * delta[0] + ta[3] * delta[3] + ta[4] * delta[4];
         let ur = cp * delta[1] + sp * delta[2];
         (ta, tr, V2::new(self.a_nominal[0] + ua, self.a_nominal[1] + ur))
+    }
+
+    /// The rows `ta` (axial) and `tr` (radial) of the map `T_k` of a ball at azimuth
+    /// `phi` (`sp`, `cp` its sine and cosine).
+    #[inline(always)]
+    fn rows(&self, sp: f64, cp: f64) -> ([f64; 5], [f64; 5]) {
+        let srg = self.sign * self.r_groove_inner;
+        ([self.sign, 0.0, 0.0, srg * sp, -srg * cp], [0.0, cp, sp, 0.0, 0.0])
     }
 
     /// The contact gaps `((f_i - 1/2) D + Delta_si, (f_o - 1/2) D + Delta_so)` (m) of a
@@ -1443,23 +1469,49 @@ impl Bearing {
             return Err(BearingError::SizeMismatch { what: "output", expected: self.z, found: out.balls.len() });
         }
         self.validate_defects(defects)?;
-        let env = self.env(op.shaft_speed);
+        let key = [op.shaft_speed, self.mass, self.dm, self.hertz_outer.stiffness].map(f64::to_bits);
+        let env = match state.env {
+            Some((k, env)) if k == key => env,
+            _ => {
+                let env = self.env(op.shaft_speed);
+                state.env = Some((key, env));
+                env
+            }
+        };
         let cage = op.cage_angle.sin_cos();
         let mut force = [0.0; 5];
         let mut kmat = [[0.0; 5]; 5];
         let mut iters = 0usize;
-        // The balls are solved in groups of `LANES`, the first two Newton iterations
-        // (all a warm-started ball needs) in lockstep: the groups' contact evaluations
-        // are independent and their long-latency square roots and divisions overlap.
-        // A ball not converged after them goes through the full solve
-        // ([`Bearing::solve_ball`]); the arithmetic is that of `newton`, so the
-        // result is the same as solving ball by ball.
-        const LANES: usize = 8;
+        // The balls are solved in groups of `LANES`. A group of warm-started balls first
+        // takes the vectorised common path ([`Bearing::warm_chunk`]); the balls it
+        // leaves (and every ball of a cold group) take the first two Newton iterations
+        // in lockstep, so that their long-latency square roots and divisions overlap,
+        // and a ball not converged after them goes through the full solve
+        // ([`Bearing::solve_ball`]). The arithmetic is that of `newton` on every path,
+        // so the result is the same as solving ball by ball.
+        const LANES: usize = lanes::W;
         let mut lanes: [Lane; LANES] = std::array::from_fn(|_| Lane::empty());
+        let mut gaps = [(self.gi, self.go); LANES];
+        let mut fast = lanes::Outcome::ZERO;
         for k0 in (0..self.z).step_by(LANES) {
             let m = LANES.min(self.z - k0);
+            fast.iters = [0; LANES];
+            if lanes::enabled() && state.valid[k0..k0 + m].iter().all(|&v| v) {
+                if !defects.is_empty() {
+                    for (j, g) in gaps[..m].iter_mut().enumerate() {
+                        *g = self.gaps(op.cage_angle + self.pitch_angle(k0 + j), op.shaft_angle, defects);
+                    }
+                }
+                self.warm_chunk(k0, m, delta, (op.cage_angle, cage), &gaps, &env, state, &mut fast);
+                iters += fast.iters.iter().sum::<usize>();
+            }
+            let on_fast = |j: usize| fast.iters[j] > 0;
             for (j, l) in lanes[..m].iter_mut().enumerate() {
                 let k = k0 + j;
+                if on_fast(j) {
+                    l.phase = Phase::Done;
+                    continue;
+                }
                 l.phi = op.cage_angle + self.pitch_angle(k);
                 let (sp, cp) = Self::add_angles(cage, state.pitch[k]);
                 (l.ta, l.tr, l.a) = self.frame(sp, cp, delta);
@@ -1505,6 +1557,31 @@ impl Bearing {
             }
             for (j, l) in lanes[..m].iter_mut().enumerate() {
                 let k = k0 + j;
+                if fast.iters[j] > 0 {
+                    let f = &fast;
+                    let (ci, co) = f.contacts(j);
+                    let (ta, tr) = self.rows(f.sp[j], f.cp[j]);
+                    let dfda = M2::new(f.dfda[0][j], f.dfda[1][j], f.dfda[2][j], f.dfda[3][j]);
+                    let sens = [f.sens[0][j], f.sens[1][j], f.sens[2][j], f.sens[3][j]];
+                    let (x, a) = (V2::new(f.x.0[j], f.x.1[j]), V2::new(f.a.0[j], f.a.1[j]));
+                    self.store_ball(
+                        k,
+                        x,
+                        a,
+                        &ci,
+                        &co,
+                        dfda,
+                        sens,
+                        &ta,
+                        &tr,
+                        f.azimuth[j],
+                        state,
+                        out,
+                        &mut force,
+                        &mut kmat,
+                    );
+                    continue;
+                }
                 if l.phase != Phase::Done {
                     // a ball that needs more iterations goes on from its trial point,
                     // one that did not converge that way through the full solve
@@ -1552,17 +1629,42 @@ impl Bearing {
         force: &mut [f64; 5],
         kmat: &mut [[f64; 5]; 5],
     ) {
-        let f = ci.h;
         // the inverse the last Newton step computed for these Jacobians, if it did
-        let inv = inv.or_else(|| (ci.g + co.g).try_inverse());
+        let inv = inv.or_else(|| inverse2(&(ci.g + co.g)));
         let dfda = match inv {
             Some(inv) if ci.q > 0.0 && co.q > 0.0 => ci.g * inv * co.g,
             _ => M2::zeros(),
         };
         let sens = inv.map_or(M2::zeros(), |inv| inv * ci.g);
+        let sens = [sens[(0, 0)], sens[(0, 1)], sens[(1, 0)], sens[(1, 1)]];
+        self.store_ball(k, x, a, ci, co, dfda, sens, ta, tr, wrap_2pi(phi), state, out, force, kmat);
+    }
+
+    /// Stores ball `k`'s solution and its `dF/dA` and `dX/dA` (row-major) as the next
+    /// warm start and its output (`azimuth` wrapped to `[0, 2 pi)`), and adds its share to the ring force and the tangent
+    /// (the second half of [`Bearing::finish_ball`]).
+    #[inline(always)]
+    fn store_ball(
+        &self,
+        k: usize,
+        x: V2,
+        a: V2,
+        ci: &ContactEval,
+        co: &ContactEval,
+        dfda: M2,
+        sens: [f64; 4],
+        ta: &[f64; 5],
+        tr: &[f64; 5],
+        azimuth: f64,
+        state: &mut BearingState,
+        out: &mut BearingOutput,
+        force: &mut [f64; 5],
+        kmat: &mut [[f64; 5]; 5],
+    ) {
+        let f = ci.h;
         state.x[k] = [x.x, x.y];
         state.a[k] = [a.x, a.y];
-        state.sens[k] = [sens[(0, 0)], sens[(0, 1)], sens[(1, 0)], sens[(1, 1)]];
+        state.sens[k] = sens;
         state.valid[k] = true;
         // force += T^T f and K += T^T D T, T = [ta; tr]: ta is zero at 1, 2 and tr
         // at 0, 3, 4, so every product is one term
@@ -1592,7 +1694,7 @@ impl Bearing {
         // without a defined normal reports the nominal angle
         let normal_outer = if co.q > 0.0 || co.dist > 0.0 { [co.n.x, co.n.y] } else { self.a_nominal };
         let normal_inner = if ci.dist > 0.0 { [ci.n.x, ci.n.y] } else { self.a_nominal };
-        out.balls[k] = BallOutput { azimuth: wrap_2pi(phi), q_inner: ci.q, q_outer: co.q, normal_inner, normal_outer };
+        out.balls[k] = BallOutput { azimuth, q_inner: ci.q, q_outer: co.q, normal_inner, normal_outer };
     }
 
     /// Evaluates many independent cases (e.g. a stiffness-vs-speed or -preload

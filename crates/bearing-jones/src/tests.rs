@@ -1059,3 +1059,95 @@ fn fast_atan2_agrees_with_std() {
         assert!(fast == exact || (fast.is_nan() && exact.is_nan()), "{y} {x}: {fast} {exact}");
     }
 }
+
+/// The vectorised fast path of the warm-started solve (`model/lanes.rs`) gives every
+/// ball the very bits of the scalar solve: forces, tangents, per-ball outputs and the
+/// warm-start state, along time-stepping trajectories (the ring whirling and tilting,
+/// the cage turning by `w_c dt` a step) of every catalogue-like type, at speeds from
+/// rest to the limiting speed, healthy and with outer, inner and multiple defects, and
+/// with orbits large enough to unload balls and reach the tapered raceway edges. The
+/// fast path must carry most balls of the warm steps (else it would test nothing).
+#[test]
+fn lanes_agree_bitwise_with_scalar() {
+    use crate::model::lanes::{FAST, FAST_BALLS};
+    let (mut fast_balls, mut all_balls) = (0usize, 0usize);
+    for t in catalogue_like_types() {
+        for sign in [1.0, -1.0] {
+            let b = Bearing::new(&t, sign, RaceControl::Both).unwrap();
+            let lim = b.limiting_speed() * 30.0 / PI;
+            let da = b.max_displacement();
+            let defect_sets: [Vec<Defect>; 4] = [
+                vec![],
+                vec![Defect { race: Race::Outer, position: 0.3, length: 1e-3, depth: 0.2e-3 }],
+                vec![Defect { race: Race::Inner, position: 1.1, length: 0.5e-3, depth: 0.1e-3 }],
+                vec![
+                    Defect { race: Race::Outer, position: 2.0, length: 2e-3, depth: 0.5e-3 },
+                    Defect { race: Race::Inner, position: 4.0, length: 1e-3, depth: 0.05e-3 },
+                ],
+            ];
+            for n_rpm in [0.0, 50.0, 3000.0, 12000.0, 0.9 * lim] {
+                for (amp, axial) in [(0.01, 0.02), (0.2, 0.1), (0.6, 0.0)] {
+                    for defects in &defect_sets {
+                        let w = rpm(n_rpm);
+                        let wc = b.kinematics().cage_speed(w, 0.0);
+                        let (mut s_fast, mut s_scalar) = (b.new_state(), b.new_state());
+                        let (mut o_fast, mut o_scalar) = (BearingOutput::new(&b), BearingOutput::new(&b));
+                        for k in 0..40u32 {
+                            let tt = f64::from(k) * 1e-5;
+                            let ph = 2.0 * PI * 200.0 * tt;
+                            let d = [
+                                sign * axial * da * (1.0 + 0.3 * ph.sin()),
+                                amp * da * ph.cos(),
+                                amp * da * ph.sin(),
+                                0.3 * amp * b.max_tilt() * ph.sin(),
+                                -0.3 * amp * b.max_tilt() * ph.cos(),
+                            ];
+                            let o = OperatingPoint {
+                                shaft_speed: w,
+                                cage_angle: (0.1 + wc * tt).rem_euclid(2.0 * PI),
+                                shaft_angle: (w * tt).rem_euclid(2.0 * PI),
+                            };
+                            let before = FAST_BALLS.with(|c| c.get());
+                            let rf = b.evaluate(&d, &o, defects, &mut s_fast, &mut o_fast);
+                            if k > 0 {
+                                fast_balls += FAST_BALLS.with(|c| c.get()) - before;
+                                all_balls += b.n_balls();
+                            }
+                            FAST.with(|f| f.set(false));
+                            let rs = b.evaluate(&d, &o, defects, &mut s_scalar, &mut o_scalar);
+                            FAST.with(|f| f.set(true));
+                            let what = format!("{} sign {sign} {n_rpm} rpm amp {amp} {defects:?} step {k}", t.name);
+                            assert_eq!(rf.is_ok(), rs.is_ok(), "{what}");
+                            if rf.is_err() {
+                                break;
+                            }
+                            let bits = |o: &BearingOutput| {
+                                let mut v: Vec<u64> = o.force.iter().map(|x| x.to_bits()).collect();
+                                v.extend(o.stiffness.iter().flatten().map(|x| x.to_bits()));
+                                for ball in &o.balls {
+                                    v.extend(
+                                        [
+                                            ball.azimuth,
+                                            ball.q_inner,
+                                            ball.q_outer,
+                                            ball.angle_inner(),
+                                            ball.angle_outer(),
+                                        ]
+                                        .iter()
+                                        .map(|x| x.to_bits()),
+                                    );
+                                }
+                                v
+                            };
+                            assert_eq!(bits(&o_fast), bits(&o_scalar), "{what}");
+                            assert_eq!(o_fast.balls, o_scalar.balls, "{what}");
+                            assert_eq!(s_fast, s_scalar, "{what}");
+                        }
+                    }
+                }
+            }
+        }
+    }
+    eprintln!("fast path: {fast_balls} of {all_balls} warm balls");
+    assert!(fast_balls * 2 > all_balls, "fast path took {fast_balls} of {all_balls} warm balls");
+}

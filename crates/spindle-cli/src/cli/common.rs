@@ -116,29 +116,6 @@ pub fn emit(text: &str, path: Option<&Path>) -> Result<()> {
     }
 }
 
-/// The JSON/text label of a whirl direction.
-pub fn whirl_name(w: &fe_core::analysis::Whirl) -> &'static str {
-    use fe_core::analysis::Whirl;
-    match w {
-        Whirl::Forward => "forward",
-        Whirl::Backward => "backward",
-        _ => "mixed",
-    }
-}
-
-/// The label of a whirl direction relative to the spin: fe-core classifies whirl about
-/// +x; with `spin_sign = -1` the shaft turns about -x, so a whirl from +y towards +z runs
-/// against it. At 0 rpm there is no spin and no whirl sense: `none`.
-pub fn whirl_relative(w: &fe_core::analysis::Whirl, spin_sign: f64, rpm: f64) -> &'static str {
-    use fe_core::analysis::Whirl;
-    match (w, rpm == 0.0, spin_sign < 0.0) {
-        (_, true, _) => "none",
-        (Whirl::Forward, _, false) | (Whirl::Backward, _, true) => "forward",
-        (Whirl::Backward, _, false) | (Whirl::Forward, _, true) => "backward",
-        _ => "mixed",
-    }
-}
-
 /// The signal of the diagnosis verbs: a file, its sampling rate and the variable.
 #[derive(clap::Args, Debug, Clone)]
 pub struct SignalArgs {

@@ -46,7 +46,7 @@ pub struct ModalReport {
     /// Modal damping ratios (-).
     pub damping_ratios: Vec<f64>,
     /// Whirl of each mode relative to the spin direction: "forward" (with the spin),
-    /// "backward", "mixed" (no dominant sense, e.g. an axial mode), or "none" at 0 rpm.
+    /// "backward", "mixed" (no dominant sense; always for an axial mode), or "none" at 0 rpm.
     pub whirl: Vec<String>,
     /// What each damped mode mostly moves: "lateral", "axial" or "tilt".
     pub kinds: Vec<ModeKind>,
@@ -115,7 +115,7 @@ pub fn report_model(args: &Args, spec: &Model, cat: &Catalogue) -> Result<ModalR
     let rm = sys.natural_modes(omega, args.modes)?;
     let n = sys.n_dof();
     let real_col = |k: usize| -> Vec<f64> { (0..n).map(|i| rm.shapes[(i, k)]).collect() };
-    let kinds = (0..cm.frequencies_hz.len())
+    let kinds: Vec<ModeKind> = (0..cm.frequencies_hz.len())
         .map(|k| sys.mode_kind(&(0..n).map(|i| cm.shapes[(i, k)].norm()).collect::<Vec<f64>>()))
         .collect();
     let undamped_kinds = (0..rm.frequencies_hz.len()).map(|k| sys.mode_kind(&real_col(k))).collect();
@@ -130,7 +130,9 @@ pub fn report_model(args: &Args, spec: &Model, cat: &Catalogue) -> Result<ModalR
         speed_rpm: rpm,
         frequencies_hz: cm.frequencies_hz.clone(),
         damping_ratios: cm.damping_ratios.clone(),
-        whirl: cm.whirl.iter().map(|w| super::common::whirl_relative(w, spin, rpm).to_string()).collect(),
+        whirl: (cm.whirl.iter().zip(&kinds))
+            .map(|(w, k)| spindle_dynamics::analysis::whirl_label(*w, *k, spin, rpm).to_string())
+            .collect(),
         kinds,
         undamped_frequencies_hz: rm.frequencies_hz.clone(),
         undamped_kinds,

@@ -6,7 +6,7 @@ use faer::c64;
 use fe_core::analysis::{ComplexModes, Whirl};
 use serde::Serialize;
 
-use super::modes::{CAMPBELL_TOLERANCE, modes_at, whirl_relative};
+use super::modes::{CAMPBELL_TOLERANCE, modes_at, whirl_label};
 use crate::error::{Result, solve};
 use crate::system::{ModeKind, SpindleSystem};
 
@@ -129,7 +129,7 @@ pub fn campbell_tracked(sys: &mut SpindleSystem, speeds_rpm: &[f64], n_modes: us
             tr.frequencies_hz.push(cm.frequencies_hz[j]);
             tr.damping_ratios.push(cm.damping_ratios[j]);
             let kind = sys.mode_kind(&cand[j].iter().map(|v| v.norm()).collect::<Vec<f64>>());
-            tr.whirl.push(whirl_of(cm.whirl[j], kind, spin, rpm).to_string());
+            tr.whirl.push(whirl_label(cm.whirl[j], kind, spin, rpm).to_string());
             tr.mac.push(m);
             tr.shapes.push(cand[j].clone());
         }
@@ -140,15 +140,6 @@ pub fn campbell_tracked(sys: &mut SpindleSystem, speeds_rpm: &[f64], n_modes: us
         tr.whirl_summary = majority(tr.whirl.iter().zip(speeds_rpm).filter(|(_, r)| **r > 0.0).map(|(w, _)| w));
     }
     Ok(Campbell { speeds_rpm: speeds_rpm.to_vec(), damped, tracks, n_candidates: n_cand })
-}
-
-/// The whirl label of a mode: relative to the spin ([`whirl_relative`]); an axial mode,
-/// whose radial orbits are round-off, has no whirl sense ("mixed", "none" at 0 rpm).
-fn whirl_of(w: Whirl, kind: ModeKind, spin: f64, rpm: f64) -> &'static str {
-    match kind {
-        ModeKind::Axial => whirl_relative(Whirl::Mixed, spin, rpm),
-        _ => whirl_relative(w, spin, rpm),
-    }
 }
 
 /// The most frequent label ("none" for none; ties to the first seen).
@@ -229,7 +220,7 @@ pub fn crossings(sys: &mut SpindleSystem, camp: &Campbell, orders: &[f64]) -> Re
                 out.push(CriticalSpeed {
                     order,
                     track: t,
-                    whirl: whirl_of(w, kind, spin, rpm).to_string(),
+                    whirl: whirl_label(w, kind, spin, rpm).to_string(),
                     kind,
                     rpm,
                     frequency_hz: f,

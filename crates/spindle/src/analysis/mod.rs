@@ -17,6 +17,6 @@ pub mod response;
 pub mod statics;
 
 pub use campbell::{Campbell, CriticalSpeed, Track, campbell_tracked, crossings, mac};
-pub use modes::{CAMPBELL_TOLERANCE, MODAL_TOLERANCE, converged_complex_modes, modes_at, whirl_relative};
+pub use modes::{CAMPBELL_TOLERANCE, MODAL_TOLERANCE, converged_complex_modes, modes_at, whirl_label, whirl_relative};
 pub use response::{ProbeResponse, Unbalance, UnbalanceResponse, receptances, unbalance_response};
 pub use statics::{BearingReaction, StaticDeflection, static_deflection};

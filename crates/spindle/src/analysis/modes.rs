@@ -200,6 +200,16 @@ fn circular_combinations(u: &[c64], v: &[c64], pairs: &[(usize, usize)]) -> Opti
     Some((out.pop()?, x2))
 }
 
+/// The whirl label of a mode of kind `kind`: relative to the spin ([`whirl_relative`]);
+/// an axial mode, whose radial orbits are round-off, has no whirl sense ("mixed",
+/// "none" at 0 rpm): its label must not depend on the round-off of a solver.
+pub fn whirl_label(w: Whirl, kind: crate::system::ModeKind, spin_sign: f64, rpm: f64) -> &'static str {
+    match kind {
+        crate::system::ModeKind::Axial => whirl_relative(Whirl::Mixed, spin_sign, rpm),
+        _ => whirl_relative(w, spin_sign, rpm),
+    }
+}
+
 /// The whirl of a mode relative to the spin: fe-core classifies it about +x; with
 /// `spin_sign = -1` the shaft turns about -x, so a whirl from +y towards +z runs
 /// against it. At 0 rpm there is no spin and no whirl sense: `"none"`.
