@@ -69,6 +69,16 @@ pub struct CraigBampton {
     pub interior_eigenvalues: Vec<f64>,
 }
 
+/// Interiors of at most this many DOFs are solved whole by [`CraigBampton::with_cutoff`]
+/// (every mode of each disconnected part by the dense solver, those below the cutoff
+/// kept) instead of in Lanczos batches: 600. The dense solution of such an interior costs
+/// about as much as a first Lanczos batch of 32 modes, and a cutoff high enough to need
+/// more than a quarter of the modes (the rule's 31.8 kHz on the reference spindle: 159 of
+/// 502) ends in the dense solve anyway, after the batch. Measured on the reference
+/// spindle (interior parts of 328, 129 and fewer DOFs): the reduction's eigen-solutions
+/// took 38 ms in batches, 13 ms whole.
+pub const WHOLE_INTERIOR_DOFS: usize = 600;
+
 impl CraigBampton {
     /// Builds the reduction of the `n x n` sparse `M` (symmetric positive definite) and
     /// `K` (symmetric; a non-symmetric `K` builds `T` from its symmetric part and is
@@ -93,7 +103,8 @@ impl CraigBampton {
     /// Builds the reduction with every fixed-interface mode whose frequency is below
     /// `cutoff_hz` (Hz), at most `max_modes` of them; otherwise as [`CraigBampton::new`].
     /// The interior modes are computed in growing batches (at least doubling, or to the
-    /// count extrapolated from the last batch) until one lies at or above the cutoff; a small interior is solved whole at once (the dense
+    /// count extrapolated from the last batch) until one lies at or above the cutoff; an
+    /// interior of at most [`WHOLE_INTERIOR_DOFS`] is solved whole at once (the dense
     /// eigen-solver returns every mode at the cost of a few).
     ///
     /// # Errors
@@ -145,7 +156,7 @@ impl CraigBampton {
                 ModeCount::Below { cutoff_hz, max } => {
                     let mii = mii()?;
                     let limit = max.min(ni);
-                    let mut batch = limit.min(32);
+                    let mut batch = if ni <= WHOLE_INTERIOR_DOFS { limit } else { limit.min(32) };
                     loop {
                         // natural_modes solves dense (all modes) unless n_modes <= n / 4
                         if 4 * batch > ni {
