@@ -26,8 +26,6 @@
 
 use crate::error::{DiagError, Result, check_fs, check_signal};
 use crate::spectrum::{Spectrum, SpectrumKind, Window, mean};
-use realfft::RealFftPlanner;
-use rustfft::FftPlanner;
 use rustfft::num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -106,7 +104,6 @@ pub struct Demodulator {
     n: usize,
     fs: f64,
     spec: Vec<Complex64>,
-    planner: FftPlanner<f64>,
 }
 
 impl std::fmt::Debug for Demodulator {
@@ -122,12 +119,11 @@ impl Demodulator {
         check_signal(x, 16)?;
         let n = x.len();
         let m = mean(x);
-        let mut rp = RealFftPlanner::<f64>::new();
-        let fft = rp.plan_fft_forward(n);
+        let fft = crate::plans::real_forward(n);
         let mut buf: Vec<f64> = x.iter().map(|v| v - m).collect();
         let mut spec = fft.make_output_vec();
         fft.process(&mut buf, &mut spec).map_err(|e| DiagError::InvalidSignal(e.to_string()))?;
-        Ok(Demodulator { n, fs, spec, planner: FftPlanner::new() })
+        Ok(Demodulator { n, fs, spec })
     }
 
     /// Record length (samples).
@@ -181,7 +177,7 @@ impl Demodulator {
             let c = if edge { 1.0 } else { 2.0 };
             buf[k - k0] = self.spec[k] * (c * g * inv_n);
         }
-        let ifft: Arc<dyn rustfft::Fft<f64>> = self.planner.plan_fft_inverse(m);
+        let ifft: Arc<dyn rustfft::Fft<f64>> = crate::plans::inverse(m);
         ifft.process(&mut buf);
         let fs_dec = m as f64 * df;
         Ok((buf, fs_dec))
@@ -214,8 +210,7 @@ impl Demodulator {
     pub fn bandpass(&mut self, band: &Band) -> Result<Vec<f64>> {
         band.check(self.fs)?;
         let df = self.df();
-        let mut rp = RealFftPlanner::<f64>::new();
-        let ifft = rp.plan_fft_inverse(self.n);
+        let ifft = crate::plans::real_inverse(self.n);
         let mut sp: Vec<Complex64> =
             self.spec.iter().enumerate().map(|(k, v)| v * (band.gain(k as f64 * df) / self.n as f64)).collect();
         sp[0].im = 0.0;
@@ -252,9 +247,8 @@ fn fast_len(n: usize) -> usize {
 pub fn analytic_signal(x: &[f64]) -> Result<Vec<Complex64>> {
     check_signal(x, 2)?;
     let n = x.len();
-    let mut planner = FftPlanner::<f64>::new();
     let mut buf: Vec<Complex64> = x.iter().map(|&v| Complex64::new(v, 0.0)).collect();
-    planner.plan_fft_forward(n).process(&mut buf);
+    crate::plans::forward(n).process(&mut buf);
     let inv = 1.0 / n as f64;
     for (k, v) in buf.iter_mut().enumerate() {
         let g = if k == 0 || (n.is_multiple_of(2) && k == n / 2) {
@@ -266,7 +260,7 @@ pub fn analytic_signal(x: &[f64]) -> Result<Vec<Complex64>> {
         };
         *v *= g * inv;
     }
-    planner.plan_fft_inverse(n).process(&mut buf);
+    crate::plans::inverse(n).process(&mut buf);
     Ok(buf)
 }
 
@@ -293,9 +287,8 @@ pub fn cepstrum_prewhiten(x: &[f64]) -> Result<Vec<f64>> {
     check_signal(x, 2)?;
     let n = x.len();
     let m = mean(x);
-    let mut rp = RealFftPlanner::<f64>::new();
-    let fwd = rp.plan_fft_forward(n);
-    let inv = rp.plan_fft_inverse(n);
+    let fwd = crate::plans::real_forward(n);
+    let inv = crate::plans::real_inverse(n);
     let mut buf: Vec<f64> = x.iter().map(|v| v - m).collect();
     let mut sp = fwd.make_output_vec();
     fwd.process(&mut buf, &mut sp).map_err(|e| DiagError::InvalidSignal(e.to_string()))?;

@@ -26,7 +26,6 @@
 
 use crate::envelope::{Band, Demodulator};
 use crate::error::{DiagError, Result, check_fs, check_signal};
-use realfft::RealFftPlanner;
 use serde::{Deserialize, Serialize};
 
 /// Options of [`fast_kurtogram`].
@@ -193,8 +192,7 @@ pub fn spectral_kurtosis(x: &[f64], fs: f64, nwin: usize) -> Result<(f64, Vec<f6
     check_signal(x, 4 * nwin)?;
     let hop = (nwin / 4).max(1);
     let w = crate::spectrum::Window::Hann.coefficients(nwin);
-    let mut rp = RealFftPlanner::<f64>::new();
-    let fft = rp.plan_fft_forward(nwin);
+    let fft = crate::plans::real_forward(nwin);
     let mut buf = fft.make_input_vec();
     let mut out = fft.make_output_vec();
     let mut s2 = vec![0.0; nwin / 2 + 1];

@@ -85,6 +85,7 @@ pub mod identify;
 #[cfg(feature = "io")]
 pub mod io;
 pub mod kurtogram;
+mod plans;
 pub mod spectrum;
 pub mod synth;
 pub mod testing;

@@ -13,7 +13,6 @@
 //! interior bins), so that `sum_k P[k] df` is the mean square of the record.
 
 use crate::error::{DiagError, Result, check_fs, check_signal};
-use realfft::RealFftPlanner;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -168,8 +167,7 @@ pub fn amplitude_spectrum(x: &[f64], fs: f64, window: Window, detrend: bool) -> 
     let n = x.len();
     let w = window.coefficients(n);
     let m = if detrend { mean(x) } else { 0.0 };
-    let mut planner = RealFftPlanner::<f64>::new();
-    let fft = planner.plan_fft_forward(n);
+    let fft = crate::plans::real_forward(n);
     let mut buf: Vec<f64> = x.iter().zip(&w).map(|(v, w)| (v - m) * w).collect();
     let mut out = fft.make_output_vec();
     fft.process(&mut buf, &mut out).map_err(|e| DiagError::InvalidSignal(e.to_string()))?;
@@ -220,8 +218,7 @@ pub fn welch(x: &[f64], fs: f64, opts: &WelchOptions) -> Result<Spectrum> {
     let w = opts.window.coefficients(seg);
     let sw: f64 = w.iter().sum();
     let sw2: f64 = w.iter().map(|v| v * v).sum();
-    let mut planner = RealFftPlanner::<f64>::new();
-    let fft = planner.plan_fft_forward(seg);
+    let fft = crate::plans::real_forward(seg);
     let mut buf = fft.make_input_vec();
     let mut out = fft.make_output_vec();
     let mut acc = vec![0.0; seg / 2 + 1];
