@@ -1490,7 +1490,8 @@ impl Bearing {
         // ([`Bearing::solve_ball`]). The arithmetic is that of `newton` on every path,
         // so the result is the same as solving ball by ball.
         const LANES: usize = lanes::W;
-        let mut lanes: [Lane; LANES] = std::array::from_fn(|_| Lane::empty());
+        // the scalar lanes, made when a group first needs them
+        let mut scalar: Option<[Lane; LANES]> = None;
         let mut gaps = [(self.gi, self.go); LANES];
         let mut fast = lanes::Outcome::ZERO;
         for k0 in (0..self.z).step_by(LANES) {
@@ -1506,6 +1507,13 @@ impl Bearing {
                 iters += fast.iters.iter().sum::<usize>();
             }
             let on_fast = |j: usize| fast.iters[j] > 0;
+            if (0..m).all(on_fast) {
+                for j in 0..m {
+                    self.store_fast(k0 + j, j, &fast, state, out, &mut force, &mut kmat);
+                }
+                continue;
+            }
+            let lanes = scalar.get_or_insert_with(|| std::array::from_fn(|_| Lane::empty()));
             for (j, l) in lanes[..m].iter_mut().enumerate() {
                 let k = k0 + j;
                 if on_fast(j) {
@@ -1558,28 +1566,7 @@ impl Bearing {
             for (j, l) in lanes[..m].iter_mut().enumerate() {
                 let k = k0 + j;
                 if fast.iters[j] > 0 {
-                    let f = &fast;
-                    let (ci, co) = f.contacts(j);
-                    let (ta, tr) = self.rows(f.sp[j], f.cp[j]);
-                    let dfda = M2::new(f.dfda[0][j], f.dfda[1][j], f.dfda[2][j], f.dfda[3][j]);
-                    let sens = [f.sens[0][j], f.sens[1][j], f.sens[2][j], f.sens[3][j]];
-                    let (x, a) = (V2::new(f.x.0[j], f.x.1[j]), V2::new(f.a.0[j], f.a.1[j]));
-                    self.store_ball(
-                        k,
-                        x,
-                        a,
-                        &ci,
-                        &co,
-                        dfda,
-                        sens,
-                        &ta,
-                        &tr,
-                        f.azimuth[j],
-                        state,
-                        out,
-                        &mut force,
-                        &mut kmat,
-                    );
+                    self.store_fast(k, j, &fast, state, out, &mut force, &mut kmat);
                     continue;
                 }
                 if l.phase != Phase::Done {
@@ -1638,6 +1625,26 @@ impl Bearing {
         let sens = inv.map_or(M2::zeros(), |inv| inv * ci.g);
         let sens = [sens[(0, 0)], sens[(0, 1)], sens[(1, 0)], sens[(1, 1)]];
         self.store_ball(k, x, a, ci, co, dfda, sens, ta, tr, wrap_2pi(phi), state, out, force, kmat);
+    }
+
+    /// [`Bearing::store_ball`] of ball `k`, lane `j` of a group's fast path.
+    #[inline(always)]
+    fn store_fast(
+        &self,
+        k: usize,
+        j: usize,
+        f: &lanes::Outcome,
+        state: &mut BearingState,
+        out: &mut BearingOutput,
+        force: &mut [f64; 5],
+        kmat: &mut [[f64; 5]; 5],
+    ) {
+        let (ci, co) = f.contacts(j);
+        let (ta, tr) = self.rows(f.sp[j], f.cp[j]);
+        let dfda = M2::new(f.dfda[0][j], f.dfda[1][j], f.dfda[2][j], f.dfda[3][j]);
+        let sens = [f.sens[0][j], f.sens[1][j], f.sens[2][j], f.sens[3][j]];
+        let (x, a) = (V2::new(f.x.0[j], f.x.1[j]), V2::new(f.a.0[j], f.a.1[j]));
+        self.store_ball(k, x, a, &ci, &co, dfda, sens, &ta, &tr, f.azimuth[j], state, out, force, kmat);
     }
 
     /// Stores ball `k`'s solution and its `dF/dA` and `dX/dA` (row-major) as the next
