@@ -1648,8 +1648,8 @@ impl Bearing {
     }
 
     /// Stores ball `k`'s solution and its `dF/dA` and `dX/dA` (row-major) as the next
-    /// warm start and its output (`azimuth` wrapped to `[0, 2 pi)`), and adds its share to the ring force and the tangent
-    /// (the second half of [`Bearing::finish_ball`]).
+    /// warm start and its output (`azimuth` wrapped to `[0, 2 pi)`), and adds its share
+    /// to the ring force and the tangent (the second half of [`Bearing::finish_ball`]).
     #[inline(always)]
     fn store_ball(
         &self,

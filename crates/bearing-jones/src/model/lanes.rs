@@ -219,6 +219,17 @@ impl Outcome {
 /// second step's trial point, accepting it without a decrease test).
 const EVALUATIONS: usize = 3;
 
+/// Ball `j`'s `(G_i + G_o)^-1` (row-major) as [`super::inverse2`] computes it, with the
+/// determinant (the entries are meaningless where it is zero).
+#[inline(always)]
+fn inverse_lane(ci: &Contacts, co: &Contacts, j: usize) -> (f64, [f64; 4]) {
+    let (m11, m12) = (ci.g00[j] + co.g00[j], ci.g01[j] + co.g01[j]);
+    let (m21, m22) = (ci.g10[j] + co.g10[j], ci.g11[j] + co.g11[j]);
+    let det = m11 * m22 - m21 * m12;
+    let rd = 1.0 / det;
+    (det, [m22 * rd, -m12 * rd, -m21 * rd, m11 * rd])
+}
+
 /// `c = a b` of 2x2 matrices stored as row-major arrays over the group (nalgebra's
 /// order of operations).
 #[inline(always)]
@@ -295,12 +306,8 @@ impl pulp::WithSimd for Kernel<'_> {
                 let accepted = e != 1 || r2 < rn2[j] * accept;
                 let ok = active[j] & ci.ok[j] & co.ok[j] & accepted;
                 done[j] = ok & (r2 <= tol * tol);
-                // the full Newton step dX = (G_i + G_o)^-1 R ([`super::inverse2`])
-                let (m11, m12) = (ci.g00[j] + co.g00[j], ci.g01[j] + co.g01[j]);
-                let (m21, m22) = (ci.g10[j] + co.g10[j], ci.g11[j] + co.g11[j]);
-                let det = m11 * m22 - m21 * m12;
-                let rd = 1.0 / det;
-                let (i11, i12, i21, i22) = (m22 * rd, -m12 * rd, -m21 * rd, m11 * rd);
+                // the full Newton step dX = (G_i + G_o)^-1 R
+                let (det, [i11, i12, i21, i22]) = inverse_lane(&ci, &co, j);
                 let (dx, dy) = (i11 * rx + i12 * ry, i21 * rx + i22 * ry);
                 let big = 0.0 + (dx * dx + dy * dy) > step_tol;
                 // (the scalar solve moves a ball with both loads zero onto the outer race)
@@ -364,12 +371,9 @@ impl pulp::WithSimd for Kernel<'_> {
         let gi = [ci.g00, ci.g01, ci.g10, ci.g11];
         let go = [co.g00, co.g01, co.g10, co.g11];
         for j in 0..W {
-            let (m11, m12) = (ci.g00[j] + co.g00[j], ci.g01[j] + co.g01[j]);
-            let (m21, m22) = (ci.g10[j] + co.g10[j], ci.g11[j] + co.g11[j]);
-            let det = m11 * m22 - m21 * m12;
+            let (det, e) = inverse_lane(ci, co, j);
             inv_ok[j] = det != 0.0;
-            let rd = 1.0 / det;
-            (inv[0][j], inv[1][j], inv[2][j], inv[3][j]) = (m22 * rd, -m12 * rd, -m21 * rd, m11 * rd);
+            (inv[0][j], inv[1][j], inv[2][j], inv[3][j]) = (e[0], e[1], e[2], e[3]);
         }
         let mut dfda = mul2(&mul2(&gi, &inv), &go);
         let mut sens = mul2(&inv, &gi);
