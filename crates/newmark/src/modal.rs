@@ -348,8 +348,11 @@ pub struct ModalIntegrator {
     opts: NewtonOptions,
     sel: Selection,
     np: usize,
-    /// The constant matrices of the recurrence, shared by the clones (a copy of a
-    /// prepared integrator for another run costs no matrix copy).
+    /// The constant matrices that a step reads, owned by each clone: a copy made for a
+    /// run on another thread lives in that thread's memory, and no cache line of it is
+    /// shared with data that another core writes. A few hundred kB.
+    hot: StepMatrices,
+    /// The other constant matrices (start states, physical states), shared by the clones.
     mx: Arc<Matrices>,
     cond: f64,
     cn: Condensed,
@@ -358,20 +361,25 @@ pub struct ModalIntegrator {
     load_buf: Vec<f64>,
 }
 
-/// The constant matrices of a [`ModalIntegrator`].
-struct Matrices {
+/// The constant matrices of a [`ModalIntegrator`]'s step.
+#[derive(Clone)]
+struct StepMatrices {
     /// `c` of each pair, then the real eigenvalues (length np + nreal).
     diag_c: Vec<f64>,
     /// `d` of each pair.
     diag_d: Vec<f64>,
     /// `(D + I) g_f`, column-major 2r x m.
     e_mat: Vec<f64>,
-    /// `g_f`, column-major 2r x m.
-    g_f: Vec<f64>,
     /// `g_u`, column-major 2r x p.
     g_u: Vec<f64>,
     /// `Y^T = (T W_x)^T`, column-major 2r x m.
     y_t: Vec<f64>,
+}
+
+/// The constant matrices of a [`ModalIntegrator`] outside its step.
+struct Matrices {
+    /// `g_f`, column-major 2r x m.
+    g_f: Vec<f64>,
     w: Mat<f64>,
     w_lu: Lu,
     /// `A = K_hat^{-1} T^T`, r x m.
@@ -601,21 +609,8 @@ impl ModalIntegrator {
             opts,
             sel: t,
             np: eig.pairs.len(),
-            mx: Arc::new(Matrices {
-                diag_c: md.diag_c,
-                diag_d: md.diag_d,
-                e_mat: md.e_mat,
-                g_f: md.g_f,
-                g_u: md.g_u,
-                y_t: md.y_t,
-                w: eig.w,
-                w_lu,
-                a_mat,
-                mass_lu,
-                damp,
-                stiff,
-                loads,
-            }),
+            hot: StepMatrices { diag_c: md.diag_c, diag_d: md.diag_d, e_mat: md.e_mat, g_u: md.g_u, y_t: md.y_t },
+            mx: Arc::new(Matrices { g_f: md.g_f, w: eig.w, w_lu, a_mat, mass_lu, damp, stiff, loads }),
             cond,
             cn: Condensed::new(s_mat, msel, 1.0),
             q_new: vec![0.0; n2],
@@ -751,7 +746,7 @@ impl ModalIntegrator {
         // q_{n+1} = D q_n - (D + I) g_f f_n + g_u (u_n + u_{n+1})
         {
             let (q, qn) = (&state.q, &mut self.q_new);
-            let (c, d) = (&self.mx.diag_c, &self.mx.diag_d);
+            let (c, d) = (&self.hot.diag_c, &self.hot.diag_d);
             for k in 0..np {
                 let (a, b) = (q[k], q[np + k]);
                 qn[k] = c[k] * a + d[k] * b;
@@ -764,11 +759,11 @@ impl ModalIntegrator {
         for k in 0..self.p {
             self.lw[k] = state.f_ext[k] + load_next[k];
         }
-        product(&self.mx.g_u, n2, self.p, &self.lw, 1.0, Accum::Add, &mut self.q_new);
+        product(&self.hot.g_u, n2, self.p, &self.lw, 1.0, Accum::Add, &mut self.q_new);
         let mut info = StepInfo::default();
         if m > 0 {
-            product(&self.mx.e_mat, n2, m, &state.f_nl, -1.0, Accum::Add, &mut self.q_new);
-            product_t(&self.mx.y_t, n2, m, &self.q_new, &mut self.cn.y0);
+            product(&self.hot.e_mat, n2, m, &state.f_nl, -1.0, Accum::Add, &mut self.q_new);
+            product_t(&self.hot.y_t, n2, m, &self.q_new, &mut self.cn.y0);
             if first_non_finite(&self.cn.y0) {
                 return Err(NewmarkError::NonFinite { time: t1, quantity: "y0" });
             }

@@ -132,6 +132,60 @@ pub fn write_outputs(resp: &Response, dir: &Path) -> Result<Vec<PathBuf>> {
 /// NPY header and data, each file's sync, each rename), for tests of the protocol.
 #[doc(hidden)]
 pub fn write_outputs_with(resp: &Response, dir: &Path, hook: &mut dyn FnMut() -> WriteHook) -> Result<Vec<PathBuf>> {
+    write_outputs_imp(resp, dir, hook, Syncing::Each)
+}
+
+/// [`write_outputs`] without step 3's syncs: the set is as complete and as atomic
+/// against a killed process, and durable against a power loss only after
+/// [`sync_outputs`]. For a caller that makes the set durable later, off its critical
+/// path (a sweep records a case as complete only after that).
+pub(crate) fn write_outputs_unsynced(resp: &Response, dir: &Path) -> Result<Vec<PathBuf>> {
+    write_outputs_imp(resp, dir, &mut || WriteHook::Continue, Syncing::Deferred)
+}
+
+/// Makes a set written by [`write_outputs_unsynced`] durable: syncs each file, the
+/// directory and its parent (the rename).
+pub(crate) fn sync_outputs(dir: &Path) -> Result<()> {
+    for f in OUTPUT_FILES {
+        let path = dir.join(f);
+        std::fs::File::open(&path).and_then(|f| f.sync_all()).map_err(|e| Error::io("syncing", &path, e))?;
+    }
+    sync_dir(dir)?;
+    match dir.parent() {
+        Some(p) if !p.as_os_str().is_empty() => sync_dir(p),
+        _ => Ok(()),
+    }
+}
+
+/// Syncs a directory's entries (where the platform can open a directory; elsewhere a
+/// no-op).
+pub(crate) fn sync_dir(dir: &Path) -> Result<()> {
+    match std::fs::File::open(dir) {
+        Ok(f) => f.sync_all().or_else(|e| {
+            // some platforms and file systems refuse to sync a directory handle
+            if e.kind() == std::io::ErrorKind::PermissionDenied || e.raw_os_error() == Some(22) {
+                Ok(())
+            } else {
+                Err(Error::io("syncing", dir, e))
+            }
+        }),
+        Err(_) => Ok(()),
+    }
+}
+
+/// Whether [`write_set`] syncs each file before the renames.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Syncing {
+    Each,
+    Deferred,
+}
+
+fn write_outputs_imp(
+    resp: &Response,
+    dir: &Path,
+    hook: &mut dyn FnMut() -> WriteHook,
+    sync: Syncing,
+) -> Result<Vec<PathBuf>> {
     let name = dir
         .file_name()
         .and_then(|n| n.to_str())
@@ -172,7 +226,7 @@ pub fn write_outputs_with(resp: &Response, dir: &Path, hook: &mut dyn FnMut() ->
     let killed = || Error::Interrupted("test hook");
     let result = (|| -> Result<bool> {
         std::fs::create_dir(&tmp).map_err(|e| Error::io("creating", &tmp, e))?;
-        if !write_set(resp, &tmp, hook)? {
+        if !write_set(resp, &tmp, hook, sync)? {
             return Ok(false);
         }
         let had_old = dir.exists();
@@ -259,7 +313,7 @@ pub fn recover_outputs(parent: &Path, name: &str, dir: &Path) -> Result<()> {
 
 /// Writes the three files into `dir`; `Ok(false)` when the hook asked to stop as if
 /// killed.
-fn write_set(resp: &Response, dir: &Path, hook: &mut dyn FnMut() -> WriteHook) -> Result<bool> {
+fn write_set(resp: &Response, dir: &Path, hook: &mut dyn FnMut() -> WriteHook, sync: Syncing) -> Result<bool> {
     macro_rules! point {
         ($what:expr) => {
             match hook() {
@@ -294,7 +348,10 @@ fn write_set(resp: &Response, dir: &Path, hook: &mut dyn FnMut() -> WriteHook) -
         w.write_all(&line).map_err(ctx)?;
     }
     point!(path.display());
-    w.into_inner().map_err(|e| e.into_error()).map_err(ctx)?.sync_all().map_err(ctx)?;
+    let f = w.into_inner().map_err(|e| e.into_error()).map_err(ctx)?;
+    if sync == Syncing::Each {
+        f.sync_all().map_err(ctx)?;
+    }
     // signals.npy
     let path = dir.join(OUTPUT_FILES[1]);
     let ctx = |e: std::io::Error| Error::io("writing", &path, e);
@@ -309,7 +366,10 @@ fn write_set(resp: &Response, dir: &Path, hook: &mut dyn FnMut() -> WriteHook) -
         w.write_all(&bytes).map_err(ctx)?;
     }
     point!(path.display());
-    w.into_inner().map_err(|e| e.into_error()).map_err(ctx)?.sync_all().map_err(ctx)?;
+    let f = w.into_inner().map_err(|e| e.into_error()).map_err(ctx)?;
+    if sync == Syncing::Each {
+        f.sync_all().map_err(ctx)?;
+    }
     // summary.json
     let path = dir.join(OUTPUT_FILES[2]);
     let ctx = |e: std::io::Error| Error::io("writing", &path, e);
@@ -318,7 +378,9 @@ fn write_set(resp: &Response, dir: &Path, hook: &mut dyn FnMut() -> WriteHook) -
     let mut f = std::fs::File::create(&path).map_err(ctx)?;
     f.write_all(json.as_bytes()).map_err(ctx)?;
     point!(path.display());
-    f.sync_all().map_err(ctx)?;
+    if sync == Syncing::Each {
+        f.sync_all().map_err(ctx)?;
+    }
     Ok(true)
 }
 
@@ -346,94 +408,95 @@ pub fn npy_bytes(data: &[f64], rows: usize, cols: usize) -> Vec<u8> {
 /// as `{:e}`'s, reading back to the same double (where two texts of that length do,
 /// the last digit may differ from `{:e}`'s); non-finite values are copied as given.
 pub(crate) fn push_scientific(out: &mut Vec<u8>, text: &str) {
-    let b = text.as_bytes();
-    let (neg, body) = match b.first() {
-        Some(b'-') => (true, &b[1..]),
-        _ => (false, b),
+    let mut buf = [0u8; 64];
+    let n = scientific(text.as_bytes(), &mut buf);
+    out.extend_from_slice(&buf[..n]);
+}
+
+/// [`push_scientific`] into `buf`: the length written.
+fn scientific(b: &[u8], buf: &mut [u8; 64]) -> usize {
+    let mut n = 0;
+    // `len` bytes of `src` at `n` (a double's text is far shorter than the buffer:
+    // at most 17 significant digits, 21 digits in `zmij`'s plain form)
+    let mut copy = |src: &[u8], n: &mut usize| {
+        let k = src.len().min(56 - *n);
+        buf[*n..*n + k].copy_from_slice(&src[..k]);
+        *n += k;
     };
-    if neg {
-        out.push(b'-');
-    }
+    let body = match b.first() {
+        Some(b'-') => {
+            copy(b"-", &mut n);
+            &b[1..]
+        }
+        _ => b,
+    };
     if !body.first().is_some_and(u8::is_ascii_digit) {
-        out.extend_from_slice(body);
-        return;
+        copy(body, &mut n);
+        return n;
     }
-    // the mantissa and the given exponent (`zmij` writes `e-7`, `e+21`)
-    let (mant, exp_given) = match body.iter().rposition(|&c| c == b'e') {
-        Some(p) => {
-            let (mut e, mut sign, mut q) = (0i32, 1i32, p + 1);
-            match body.get(q) {
-                Some(b'-') => {
-                    sign = -1;
-                    q += 1;
-                }
-                Some(b'+') => q += 1,
-                _ => {}
-            }
-            for &c in &body[q..] {
-                e = 10 * e + i32::from(c - b'0');
-            }
-            (&body[..p], sign * e)
-        }
-        None => (body, 0),
+    let exp: i32;
+    if let Some(p) = body.iter().position(|&c| c == b'e') {
+        // `zmij`'s exponent form is normalised (`d[.ddd]e[+-]N`, no trailing zeros): the
+        // mantissa as given, the exponent without its `+`
+        copy(&body[..=p], &mut n);
+        let e = &body[p + 1..];
+        copy(e.strip_prefix(b"+").unwrap_or(e), &mut n);
+        return n;
+    }
+    // the plain form `iii[.fff]`: `d.ddd` from its digits, the exponent from the
+    // integer part's length or the fraction's leading zeros
+    let (int, frac) = match body.iter().position(|&c| c == b'.') {
+        Some(p) => (&body[..p], &body[p + 1..]),
+        None => (body, &[][..]),
     };
-    // one pass: the significant digits out as `d.ddd`, the integer part's length and the
-    // position of the first significant digit among all digits
-    let start = out.len();
-    let (mut int_len, mut seen_point, mut digit, mut first) = (0i32, false, 0i32, None::<i32>);
-    for &c in mant {
-        if c == b'.' {
-            seen_point = true;
-            continue;
+    if int.iter().any(|&c| c != b'0') {
+        // no leading zeros before a nonzero integer part
+        exp = int.len() as i32 - 1;
+        copy(&int[..1], &mut n);
+        copy(b".", &mut n);
+        copy(&int[1..], &mut n);
+        copy(frac, &mut n);
+    } else {
+        let z = frac.iter().take_while(|&&c| c == b'0').count();
+        if z == frac.len() {
+            copy(b"0e0", &mut n);
+            return n;
         }
-        if !seen_point {
-            int_len += 1;
-        }
-        if first.is_none() {
-            if c != b'0' {
-                first = Some(digit);
-                out.push(c);
-                out.push(b'.');
-            }
-        } else {
-            out.push(c);
-        }
-        digit += 1;
+        exp = -(z as i32) - 1;
+        copy(&frac[z..z + 1], &mut n);
+        copy(b".", &mut n);
+        copy(&frac[z + 1..], &mut n);
     }
-    let Some(first) = first else {
-        out.truncate(start);
-        out.extend_from_slice(b"0e0");
-        return;
-    };
-    while out.last() == Some(&b'0') {
-        out.pop();
+    // trailing zeros (of the integer part), then a point with no digits after it
+    while buf[n - 1] == b'0' {
+        n -= 1;
     }
-    if out.last() == Some(&b'.') {
-        out.pop();
+    if buf[n - 1] == b'.' {
+        n -= 1;
     }
-    let exp = exp_given + int_len - 1 - first;
-    out.push(b'e');
+    buf[n] = b'e';
+    n += 1;
     if exp < 0 {
-        out.push(b'-');
+        buf[n] = b'-';
+        n += 1;
     }
-    let mut e = exp.unsigned_abs();
-    let mut rev = [0u8; 10];
-    let mut k = 0;
-    loop {
-        rev[k] = b'0' + (e % 10) as u8;
-        k += 1;
-        e /= 10;
-        if e == 0 {
-            break;
-        }
+    // |exp| <= 324
+    let e = exp.unsigned_abs();
+    if e >= 100 {
+        buf[n] = b'0' + (e / 100) as u8;
+        n += 1;
     }
-    out.extend(rev[..k].iter().rev());
+    if e >= 10 {
+        buf[n] = b'0' + (e / 10 % 10) as u8;
+        n += 1;
+    }
+    buf[n] = b'0' + (e % 10) as u8;
+    n + 1
 }
 
 #[cfg(test)]
 mod tests {
     use super::push_scientific;
-
     /// The text reads back to the very double, in `{:e}`'s notation, with as few
     /// significant digits as `{:e}`'s (the last digit may differ where two shortest
     /// texts read back to the same double: `{:e}` takes the closer one), for special values, powers of ten, subnormals, the

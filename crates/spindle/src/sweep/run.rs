@@ -30,7 +30,7 @@ use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::simulate::{
     CaseSpec, Checkpointing, DEFAULT_CHECKPOINT_EVERY_S, OUTPUT_FILES, Prepared, Response, Resume, RunOptions,
-    SharedKey, Simulation, write_outputs,
+    SharedKey, Simulation, write_outputs_unsynced,
 };
 
 /// Which cases this run takes: every `count`-th case from `index` (0-based).
@@ -173,13 +173,21 @@ pub fn run_sweep_checkpointed(
             g.clone()
         })
         .collect();
-    let work = || {
+    // the finished cases' records are made durable (outputs synced, then the row
+    // written) by one thread beside the workers: a worker goes on to its next case
+    // while the disk catches up
+    let (to_commit, commits) = std::sync::mpsc::channel::<ManifestRow>();
+    let work = |to_commit: std::sync::mpsc::Sender<ManifestRow>| {
         (distinct.par_iter().zip(&case_groups))
             .with_max_len(1)
-            .map(|(c, g)| {
+            .map_with(to_commit, |to_commit, (c, g)| {
                 let ctx = CaseContext { group: Some(g), checkpoint_every_s };
                 let (row, was_skipped, notes) = run_case_shared(&sweep.diagnosis, c, out, catalogue, cfg, &ctx);
                 g.finished();
+                if !was_skipped {
+                    // the receiver lives until every worker is done
+                    let _ = to_commit.send(row.clone());
+                }
                 let f = failed.fetch_add(usize::from(row.status == Status::Failed), Ordering::Relaxed)
                     + usize::from(row.status == Status::Failed);
                 let s = skipped.fetch_add(usize::from(was_skipped), Ordering::Relaxed) + usize::from(was_skipped);
@@ -193,7 +201,27 @@ pub fn run_sweep_checkpointed(
         .num_threads(cfg.jobs)
         .build()
         .map_err(|e| Error::Solve(format!("starting {} worker threads: {e}", cfg.jobs)))?;
-    let (done, notes): (Vec<ManifestRow>, Vec<CaseNotes>) = pool.install(work).into_iter().unzip();
+    let (results, commit_errors) = std::thread::scope(|s| {
+        let committer = s.spawn(move || {
+            let mut errors: HashMap<String, String> = HashMap::new();
+            for row in commits {
+                if let Err(e) = commit(out, row) {
+                    errors.insert(e.0, e.1);
+                }
+            }
+            errors
+        });
+        // the workers' senders are dropped when they finish: the committer then stops
+        let results = pool.install(move || work(to_commit));
+        (results, committer.join().unwrap_or_default())
+    });
+    let (mut done, notes): (Vec<ManifestRow>, Vec<CaseNotes>) = results.into_iter().unzip();
+    for r in &mut done {
+        if let Some(e) = commit_errors.get(&r.id) {
+            r.status = Status::Failed;
+            r.error = Some(e.clone());
+        }
+    }
     let resumed = notes.iter().filter(|n| n.resumed).count();
     let warnings: Vec<String> = notes.into_iter().flat_map(|n| n.warnings).collect();
     let shared_preparations = groups.values().filter(|g| g.made.load(Ordering::Relaxed)).count();
@@ -230,8 +258,10 @@ pub fn run_case(
     catalogue: &Catalogue,
     cfg: &RunConfig,
 ) -> (ManifestRow, bool) {
-    let (row, skipped, _) = run_case_shared(diagnosis, c, out, catalogue, cfg, &CaseContext::default());
-    (row, skipped)
+    match complete_row(out, c, cfg) {
+        Some(r) => (r, true),
+        None => (run_one(diagnosis, c, out, catalogue, cfg), false),
+    }
 }
 
 /// How a case runs besides its configuration: the shared preparation of its group, the
@@ -338,7 +368,11 @@ pub fn run_one(
     catalogue: &Catalogue,
     cfg: &RunConfig,
 ) -> ManifestRow {
-    run_one_shared(diagnosis, c, out, catalogue, cfg, &CaseContext::default()).0
+    let row = run_one_shared(diagnosis, c, out, catalogue, cfg, &CaseContext::default()).0;
+    match commit(out, row.clone()) {
+        Ok(()) => row,
+        Err((_, e)) => ManifestRow { status: Status::Failed, error: Some(e), ..row },
+    }
 }
 
 fn run_one_shared(
@@ -371,15 +405,34 @@ fn run_one_shared(
         }
     }
     row.wall_s = t0.elapsed().as_secs_f64();
-    let path = out.join("rows").join(format!("{}.json", c.id));
-    if let Err(e) = write_atomic(&path, serde_json::to_string_pretty(&row).unwrap_or_default().as_bytes()) {
-        row.status = Status::Failed;
-        row.error = Some(e.to_string());
-    }
-    // the row is written: the case is finished (complete or failed), its checkpoint
-    // is of no further use
-    let _ = std::fs::remove_file(checkpoint_path(out, c));
     (row, notes)
+}
+
+/// Makes a finished case durable, in this order: its outputs synced (they were written
+/// without syncs), its row written and synced, its checkpoint removed (of no further
+/// use). A case is complete once its row is on disk, so a sweep killed before that
+/// redoes it. On an error: the case's id and the error, after the row was rewritten as
+/// failed where possible.
+fn commit(out: &Path, mut row: ManifestRow) -> std::result::Result<(), (String, String)> {
+    let path = out.join("rows").join(format!("{}.json", row.id));
+    let synced =
+        if row.status == Status::Ok { crate::simulate::sync_outputs(&out.join("cases").join(&row.id)) } else { Ok(()) };
+    let result =
+        synced.and_then(|()| write_durable(&path, serde_json::to_string_pretty(&row).unwrap_or_default().as_bytes()));
+    let ck = out.join("checkpoints").join(format!("{}.bin", row.id));
+    match result {
+        Ok(()) => {
+            let _ = std::fs::remove_file(ck);
+            Ok(())
+        }
+        Err(e) => {
+            row.status = Status::Failed;
+            row.error = Some(e.to_string());
+            let _ = write_atomic(&path, serde_json::to_string_pretty(&row).unwrap_or_default().as_bytes());
+            let _ = std::fs::remove_file(ck);
+            Err((row.id, e.to_string()))
+        }
+    }
 }
 
 /// The checkpoint file of a case.
@@ -434,7 +487,8 @@ fn simulate_case(
         sim.run(None)?
     };
     let dir = out.join("cases").join(&c.id);
-    write_outputs(&resp, &dir)?;
+    // synced by `commit`, before the row
+    write_outputs_unsynced(&resp, &dir)?;
     let mut files: Vec<String> = OUTPUT_FILES.iter().map(|f| format!("cases/{}/{f}", c.id)).collect();
     files.push(format!("inputs/{}/case.toml", c.id));
     let d = diagnose(diagnosis, c, &resp, catalogue);
@@ -471,6 +525,30 @@ fn diagnose(
     let d = diag::identify(&x, fs, &geom, fr, &diag::IdentifyOptions::default())
         .map_err(|e| Error::Solve(format!("diagnosis of {name}: {e}")))?;
     Ok((features, Diagnosed::of(&d, &name, bname)))
+}
+
+/// [`write_atomic`] with the temporary synced before the rename and the directory
+/// after: on disk once it returns.
+fn write_durable(path: &Path, bytes: &[u8]) -> Result<()> {
+    let tmp = path.with_extension(format!("tmp-{}-{:?}", std::process::id(), std::thread::current().id()));
+    let tmp = PathBuf::from(tmp.to_string_lossy().replace(['(', ')'], ""));
+    let written = std::fs::File::create(&tmp).and_then(|mut f| {
+        use std::io::Write;
+        f.write_all(bytes)?;
+        f.sync_all()
+    });
+    written.map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        Error::io("writing", &tmp, e)
+    })?;
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        Error::io("renaming", path, e)
+    })?;
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => crate::simulate::sync_dir(p),
+        _ => Ok(()),
+    }
 }
 
 /// Writes `bytes` to `path` through a temporary sibling and a rename.
