@@ -39,10 +39,11 @@
 
 use std::f64::consts::PI;
 
+use faer::linalg::matmul::matmul;
 use faer::linalg::solvers::Solve;
 use faer::linalg::triangular_solve::solve_upper_triangular_in_place;
 use faer::sparse::SparseColMat;
-use faer::{Mat, Par, Side};
+use faer::{Accum, Mat, MatRef, Par, Side};
 
 use crate::FeError;
 use crate::analysis::real_modes::{congruence, symmetric_part};
@@ -215,7 +216,8 @@ impl CraigBampton {
     /// Adds the residual (inertia-relief) vectors of the boundary: the interior's static
     /// response `K_ii^{-1} (M_ib + M_ii Psi)` to the inertia of each constraint mode,
     /// `M`-orthogonalised against the interior columns already in `T` (twice, classical
-    /// Gram-Schmidt) and `M_ii`-normalised; a column left with less than 1e-8 of its norm
+    /// Gram-Schmidt, as one block) and against the vectors added before it (twice), and
+    /// `M_ii`-normalised; a column left with less than 1e-8 of its norm
     /// is dropped. They carry the first-order dynamic correction of every omitted
     /// fixed-interface mode (the mode-acceleration term `Phi Lambda^{-2} Phi^T` of the
     /// interior's response to boundary acceleration), so that a smaller modal basis
@@ -249,54 +251,63 @@ impl CraigBampton {
         let mtb = sparse_times_dense(m, self.transformation.subcols(0, nb));
         let mut rhs = Mat::<f64>::from_fn(ni, nb, |l, j| mtb[(interior[l], j)]);
         llt.solve_in_place(rhs.as_mut());
-        // interior columns of T (full length, zero on the boundary rows) and their M products
-        let mut cols: Vec<Vec<f64>> =
-            (nb..self.n_reduced()).map(|j| (0..n).map(|i| self.transformation[(i, j)]).collect()).collect();
-        let m_of = |v: &[f64]| -> Vec<f64> {
-            let vm = Mat::<f64>::from_fn(n, 1, |i, _| v[i]);
-            let p = sparse_times_dense(m, vm.as_ref());
-            (0..n).map(|i| p[(i, 0)]).collect()
-        };
-        let mut mcols: Vec<Vec<f64>> = cols.iter().map(|c| m_of(c)).collect();
-        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
-        let mut added = 0;
-        for j in 0..nb {
-            let mut v = vec![0.0; n];
-            for (l, &d) in interior.iter().enumerate() {
-                v[d] = rhs[(l, j)];
+        // the candidates on every DOF (zero on the boundary rows), their M-norms
+        let mut v = Mat::<f64>::zeros(n, nb);
+        for (l, &d) in interior.iter().enumerate() {
+            for j in 0..nb {
+                v[(d, j)] = rhs[(l, j)];
             }
-            let norm0 = dot(&v, &m_of(&v)).sqrt();
-            if !(norm0 > 0.0 && norm0.is_finite()) {
+        }
+        let col_dot =
+            |a: MatRef<'_, f64>, b: MatRef<'_, f64>| (0..a.nrows()).map(|i| a[(i, 0)] * b[(i, 0)]).sum::<f64>();
+        let mv = sparse_times_dense(m, v.as_ref());
+        let norm0: Vec<f64> = (0..nb).map(|j| col_dot(v.subcols(j, 1), mv.subcols(j, 1)).sqrt()).collect();
+        // M-orthogonal to the interior columns already in T (zero on the boundary rows
+        // too): twice, as one block (classical Gram-Schmidt)
+        let r0 = self.n_reduced();
+        let u = self.transformation.subcols(nb, r0 - nb);
+        let mu = sparse_times_dense(m, u);
+        let mut c = Mat::<f64>::zeros(r0 - nb, nb);
+        for _ in 0..2 {
+            matmul(c.as_mut(), Accum::Replace, mu.transpose(), v.as_ref(), 1.0, Par::Seq);
+            matmul(v.as_mut(), Accum::Add, u, c.as_ref(), -1.0, Par::Seq);
+        }
+        // then each against the vectors kept before it, twice, and M-normalised
+        let (mut kept, mut mkept) = (Mat::<f64>::zeros(n, nb), Mat::<f64>::zeros(n, nb));
+        let mut added = 0;
+        let mut ck = Mat::<f64>::zeros(nb, 1);
+        for j in 0..nb {
+            if !(norm0[j] > 0.0 && norm0[j].is_finite()) {
                 continue;
             }
-            for _ in 0..2 {
-                for (u, mu) in cols.iter().zip(&mcols) {
-                    let c = dot(mu, &v);
-                    for (vi, ui) in v.iter_mut().zip(u) {
-                        *vi -= c * ui;
-                    }
+            let mut vj = v.subcols(j, 1).to_owned();
+            if added > 0 {
+                for _ in 0..2 {
+                    let cj = ck.subrows_mut(0, added);
+                    matmul(cj, Accum::Replace, mkept.subcols(0, added).transpose(), vj.as_ref(), 1.0, Par::Seq);
+                    matmul(vj.as_mut(), Accum::Add, kept.subcols(0, added), ck.subrows(0, added), -1.0, Par::Seq);
                 }
             }
-            let mv = m_of(&v);
-            let norm = dot(&v, &mv).sqrt();
-            if norm.is_nan() || norm <= 1e-8 * norm0 {
+            let mvj = sparse_times_dense(m, vj.as_ref());
+            let norm = col_dot(vj.as_ref(), mvj.as_ref()).sqrt();
+            if norm.is_nan() || norm <= 1e-8 * norm0[j] {
                 continue;
             }
-            v.iter_mut().for_each(|x| *x /= norm);
-            mcols.push(mv.into_iter().map(|x| x / norm).collect());
-            cols.push(v);
+            for i in 0..n {
+                kept[(i, added)] = vj[(i, 0)] / norm;
+                mkept[(i, added)] = mvj[(i, 0)] / norm;
+            }
             added += 1;
         }
-        let r0 = self.n_reduced();
         let mut t = Mat::<f64>::zeros(n, r0 + added);
         for j in 0..r0 {
             for i in 0..n {
                 t[(i, j)] = self.transformation[(i, j)];
             }
         }
-        for (q, c) in cols[cols.len() - added..].iter().enumerate() {
+        for q in 0..added {
             for i in 0..n {
-                t[(i, r0 + q)] = c[i];
+                t[(i, r0 + q)] = kept[(i, q)];
             }
         }
         self.transformation = t;
