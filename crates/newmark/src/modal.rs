@@ -304,21 +304,27 @@ fn eigen(phi: &Mat<f64>) -> Result<Eigen, NewmarkError> {
 }
 
 /// Estimate of the 2-norm condition number `||W|| ||W^{-1}||` by power iterations on
-/// `W^T W` and `W^{-1} W^{-T}` (30 each, from a fixed start: deterministic): a lower
-/// bound, within a small factor of the true value unless the top singular values
-/// cluster, which only makes the iteration slower, not the bound looser.
+/// `W^T W` and `W^{-1} W^{-T}` (from a fixed start: deterministic; each until its
+/// estimate changes by less than 1e-6 of itself from one iteration to the next, at most
+/// 30): a lower bound, within a small factor of the true value unless the top singular
+/// values cluster, which only makes the iteration slower, not the bound looser. The
+/// estimate guards against an ill-conditioned basis ([`MAX_CONDITION`], orders of
+/// magnitude above the values met): its last digits do not matter.
 fn condition(w: &Mat<f64>, lu: &Lu) -> f64 {
     let n = w.nrows();
     let start = || Mat::<f64>::from_fn(n, 1, |i, _| 1.0 + ((i * 7 + 3) % 11) as f64 / 11.0);
     let power = |apply: &dyn Fn(&Mat<f64>) -> Mat<f64>| {
         let mut x = start();
-        let mut est = 0.0;
+        let mut est: f64 = 0.0;
         for _ in 0..30 {
             let nx = x.norm_l2();
             x = Mat::from_fn(n, 1, |i, _| x[(i, 0)] / nx);
             let y = apply(&x);
-            est = y.norm_l2();
+            let prev = std::mem::replace(&mut est, y.norm_l2());
             x = y;
+            if (est - prev).abs() <= 1e-6 * est {
+                break;
+            }
         }
         est.sqrt()
     };
