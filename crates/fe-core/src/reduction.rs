@@ -311,9 +311,48 @@ impl CraigBampton {
             }
         }
         self.transformation = t;
-        self.mass = self.project(m)?;
-        self.stiffness = self.project(k)?;
+        // the projections of the columns already there are kept: only the new rows and
+        // columns are computed
+        self.mass = self.extend_projection(&self.mass, m, r0)?;
+        self.stiffness = self.extend_projection(&self.stiffness, k, r0)?;
         Ok(added)
+    }
+
+    /// [`CraigBampton::project`] of `a` when the first `r0` columns of `T` were
+    /// projected before into `p0` (`r0 x r0`): the new rows and columns only, for an
+    /// exactly symmetric or skew `a` (the others are projected whole).
+    fn extend_projection(&self, p0: &Mat<f64>, a: &Sp, r0: usize) -> Result<Mat<f64>, FeError> {
+        check_square("CraigBampton::project: A", a, self.n_full())?;
+        let s = match symmetry(a) {
+            Symmetry::Symmetric => 1.0,
+            Symmetry::Skew => -1.0,
+            Symmetry::None => return self.project(a),
+        };
+        let T = self.transformation.as_ref();
+        let r = T.ncols();
+        if p0.nrows() != r0 || p0.ncols() != r0 || r0 > r {
+            return self.project(a);
+        }
+        let added = r - r0;
+        // T^T A T_new: the new columns (r x added)
+        let x = T.transpose() * sparse_times_dense(a, T.subcols(r0, added));
+        let mut P = Mat::<f64>::zeros(r, r);
+        for j in 0..r0 {
+            for i in 0..r0 {
+                P[(i, j)] = p0[(i, j)];
+            }
+        }
+        for j in 0..added {
+            for i in 0..r {
+                P[(i, r0 + j)] = x[(i, j)];
+            }
+            // the new rows of the old columns, by the (skew) symmetry
+            for i in 0..r0 {
+                P[(r0 + j, i)] = s * x[(i, j)];
+            }
+        }
+        average(&mut P, s);
+        Ok(P)
     }
 
     /// Number of full DOFs `n`.

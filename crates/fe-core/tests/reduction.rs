@@ -359,6 +359,21 @@ fn residual_vectors_are_m_orthonormal_interior_shapes_that_improve_the_modes() {
             assert_eq!(cb.transformation[(d, j)], 0.0);
         }
     }
+    // the reduced matrices, extended by the new rows and columns only, are the whole
+    // projections T^T A T: round-off of the products' summation orders (measured ~1e-16
+    // of the largest entry)
+    for (reduced, a) in [(&cb.mass, &s.mass), (&cb.stiffness, &s.stiffness)] {
+        let whole = cb.project(a).unwrap();
+        let scale = (0..whole.nrows())
+            .flat_map(|i| (0..whole.ncols()).map(move |j| (i, j)))
+            .fold(0.0f64, |m, (i, j)| m.max(whole[(i, j)].abs()));
+        for i in 0..whole.nrows() {
+            for j in 0..whole.ncols() {
+                let e = (reduced[(i, j)] - whole[(i, j)]).abs();
+                assert!(e <= 1e-12 * scale, "({i}, {j}): {} against {}", reduced[(i, j)], whole[(i, j)]);
+            }
+        }
+    }
     // the interior columns are M-orthonormal (reduced mass block = I): two Gram-Schmidt
     // passes leave round-off, measured ~1e-14
     for i in nb..cb.n_reduced() {
