@@ -362,7 +362,9 @@ fn write_set(resp: &Response, dir: &Path, hook: &mut dyn FnMut() -> WriteHook, s
     for chunk in resp.data[..rows * nc].chunks(1 << 16) {
         point!(path.display());
         bytes.clear();
-        bytes.extend(chunk.iter().flat_map(|v| v.to_le_bytes()));
+        for v in chunk {
+            bytes.extend_from_slice(&v.to_le_bytes());
+        }
         w.write_all(&bytes).map_err(ctx)?;
     }
     point!(path.display());
