@@ -460,21 +460,21 @@ impl CraigBampton {
             });
         }
         let nb = self.n_boundary();
-        let T = &self.transformation;
-        let xb: Vec<f64> = self.boundary.iter().map(|&d| x[d]).collect();
+        let T = self.transformation.as_ref();
+        let xb = Mat::<f64>::from_fn(nb, 1, |j, _| x[self.boundary[j]]);
         // e = x - T_b x_b: zero on the boundary rows, x_i - Psi x_b on the interior
-        let mut e = x.to_vec();
-        for i in 0..n {
-            e[i] -= (0..nb).map(|j| T[(i, j)] * xb[j]).sum::<f64>();
-        }
+        let mut e = Mat::<f64>::from_fn(n, 1, |i, _| x[i]);
+        matmul(e.as_mut(), Accum::Add, T.subcols(0, nb), xb.as_ref(), -1.0, Par::Seq);
         for &d in &self.boundary {
-            e[d] = 0.0;
+            e[(d, 0)] = 0.0;
         }
-        let ev = Mat::<f64>::from_fn(n, 1, |i, _| e[i]);
-        let me = sparse_times_dense(m, ev.as_ref());
+        let me = sparse_times_dense(m, e.as_ref());
         // a fixed-interface mode is zero on the boundary rows: T_j^T M e = Phi_j^T M_ii e_i
-        let mut q = xb;
-        q.extend((nb..self.n_reduced()).map(|j| (0..n).map(|i| T[(i, j)] * me[(i, 0)]).sum::<f64>()));
+        let ni = self.n_reduced() - nb;
+        let mut qi = Mat::<f64>::zeros(ni, 1);
+        matmul(qi.as_mut(), Accum::Replace, T.subcols(nb, ni).transpose(), me.as_ref(), 1.0, Par::Seq);
+        let mut q: Vec<f64> = (0..nb).map(|j| xb[(j, 0)]).collect();
+        q.extend((0..ni).map(|j| qi[(j, 0)]));
         Ok(q)
     }
 

@@ -350,6 +350,11 @@ impl Simulation {
         })
     }
 
+    /// The model the run was built from (with the case's `spin_direction`, if given).
+    pub fn model(&self) -> &crate::model::Model {
+        &self.nl.system().model
+    }
+
     /// The summary of the prepared run (its counters are filled in by [`Simulation::run`]).
     pub fn summary(&self) -> &Summary {
         &self.summary

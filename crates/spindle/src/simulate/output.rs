@@ -333,19 +333,25 @@ fn write_set(resp: &Response, dir: &Path, hook: &mut dyn FnMut() -> WriteHook, s
     // each value as its shortest text that reads back to the same double, in
     // scientific notation (the text of `{:e}`, several times faster)
     let mut text = zmij::Buffer::new();
-    let mut line: Vec<u8> = Vec::with_capacity(nc * 25);
+    // a row's text, each value written in place (at most SCIENTIFIC_MAX bytes, then a
+    // comma or the newline)
+    let mut line = vec![0u8; nc * (SCIENTIFIC_MAX + 1)];
     for r in 0..rows {
         point!(path.display());
         let row = &resp.data[r * nc..(r + 1) * nc];
-        line.clear();
-        for (c, v) in row.iter().enumerate() {
-            if c > 0 {
-                line.push(b',');
-            }
-            push_scientific(&mut line, text.format(*v));
+        let mut n = 0;
+        for v in row {
+            n += scientific(text.format(*v).as_bytes(), &mut line[n..n + SCIENTIFIC_MAX]);
+            line[n] = b',';
+            n += 1;
         }
-        line.push(b'\n');
-        w.write_all(&line).map_err(ctx)?;
+        if n > 0 {
+            line[n - 1] = b'\n';
+        } else {
+            line[0] = b'\n';
+            n = 1;
+        }
+        w.write_all(&line[..n]).map_err(ctx)?;
     }
     point!(path.display());
     let f = w.into_inner().map_err(|e| e.into_error()).map_err(ctx)?;
@@ -409,90 +415,96 @@ pub fn npy_bytes(data: &[f64], rows: usize, cols: usize) -> Vec<u8> {
 /// `2e-5`, `3.1939565750834477e8`, `-1.5e0`, `0e0`. The digits are `zmij`'s: as few
 /// as `{:e}`'s, reading back to the same double (where two texts of that length do,
 /// the last digit may differ from `{:e}`'s); non-finite values are copied as given.
+#[cfg(test)]
 pub(crate) fn push_scientific(out: &mut Vec<u8>, text: &str) {
-    let mut buf = [0u8; 64];
+    let mut buf = [0u8; SCIENTIFIC_MAX];
     let n = scientific(text.as_bytes(), &mut buf);
     out.extend_from_slice(&buf[..n]);
 }
 
-/// [`push_scientific`] into `buf`: the length written.
-fn scientific(b: &[u8], buf: &mut [u8; 64]) -> usize {
-    let mut n = 0;
-    // `len` bytes of `src` at `n` (a double's text is far shorter than the buffer:
-    // at most 17 significant digits, 21 digits in `zmij`'s plain form)
-    let mut copy = |src: &[u8], n: &mut usize| {
-        let k = src.len().min(56 - *n);
-        buf[*n..*n + k].copy_from_slice(&src[..k]);
-        *n += k;
-    };
-    let body = match b.first() {
-        Some(b'-') => {
-            copy(b"-", &mut n);
-            &b[1..]
-        }
-        _ => b,
-    };
-    if !body.first().is_some_and(u8::is_ascii_digit) {
-        copy(body, &mut n);
-        return n;
+/// The longest text [`scientific`] writes: a sign, 17 significant digits, the point,
+/// `e-` and three exponent digits, with room to spare for the plain form's copy (at most
+/// 21 digits, a point and a sign).
+const SCIENTIFIC_MAX: usize = 32;
+
+/// [`push_scientific`] of `zmij`'s text `b` into `out` (at least [`SCIENTIFIC_MAX`]
+/// bytes): the length written. Each form takes one copy of the given text and a fix-up
+/// in place.
+fn scientific(b: &[u8], out: &mut [u8]) -> usize {
+    let out = &mut out[..SCIENTIFIC_MAX];
+    let neg = b.first() == Some(&b'-');
+    let body = &b[usize::from(neg)..];
+    let s = usize::from(neg);
+    if body.len() + s > SCIENTIFIC_MAX - 1 || !body.first().is_some_and(u8::is_ascii_digit) {
+        // non-finite values (and, defensively, any text too long for the buffer: none
+        // is), copied as given
+        let k = b.len().min(SCIENTIFIC_MAX);
+        out[..k].copy_from_slice(&b[..k]);
+        return k;
     }
-    let exp: i32;
+    out[0] = b'-';
     if let Some(p) = body.iter().position(|&c| c == b'e') {
-        // `zmij`'s exponent form is normalised (`d[.ddd]e[+-]N`, no trailing zeros): the
-        // mantissa as given, the exponent without its `+`
-        copy(&body[..=p], &mut n);
-        let e = &body[p + 1..];
-        copy(e.strip_prefix(b"+").unwrap_or(e), &mut n);
+        // `zmij`'s exponent form is normalised (`d[.ddd]e[+-]N`, no trailing zeros): as
+        // given, without the exponent's `+`
+        out[s..s + body.len()].copy_from_slice(body);
+        let mut n = s + body.len();
+        if body.get(p + 1) == Some(&b'+') {
+            out.copy_within(s + p + 2..n, s + p + 1);
+            n -= 1;
+        }
         return n;
     }
-    // the plain form `iii[.fff]`: `d.ddd` from its digits, the exponent from the
-    // integer part's length or the fraction's leading zeros
-    let (int, frac) = match body.iter().position(|&c| c == b'.') {
-        Some(p) => (&body[..p], &body[p + 1..]),
-        None => (body, &[][..]),
-    };
-    if int.iter().any(|&c| c != b'0') {
-        // no leading zeros before a nonzero integer part
-        exp = int.len() as i32 - 1;
-        copy(&int[..1], &mut n);
-        copy(b".", &mut n);
-        copy(&int[1..], &mut n);
-        copy(frac, &mut n);
+    // the plain form `iii[.fff]`
+    let point = body.iter().position(|&c| c == b'.').unwrap_or(body.len());
+    let exp: i32;
+    let mut n;
+    if body[..point].iter().any(|&c| c != b'0') {
+        // no leading zeros before a nonzero integer part: `d.ddfff` from `ddd.fff` by
+        // moving the integer part's tail one place right over the point
+        exp = point as i32 - 1;
+        out[s..s + body.len()].copy_from_slice(body);
+        out.copy_within(s + 1..s + point, s + 2);
+        out[s + 1] = b'.';
+        n = s + body.len().max(point + 1);
     } else {
+        // `0.000ddd`: the digits from the first nonzero one
+        let frac = &body[(point + 1).min(body.len())..];
         let z = frac.iter().take_while(|&&c| c == b'0').count();
         if z == frac.len() {
-            copy(b"0e0", &mut n);
-            return n;
+            out[s..s + 3].copy_from_slice(b"0e0");
+            return s + 3;
         }
         exp = -(z as i32) - 1;
-        copy(&frac[z..z + 1], &mut n);
-        copy(b".", &mut n);
-        copy(&frac[z + 1..], &mut n);
+        out[s] = frac[z];
+        out[s + 1] = b'.';
+        let rest = &frac[z + 1..];
+        out[s + 2..s + 2 + rest.len()].copy_from_slice(rest);
+        n = s + 2 + rest.len();
     }
     // trailing zeros (of the integer part), then a point with no digits after it
-    while buf[n - 1] == b'0' {
+    while out[n - 1] == b'0' {
         n -= 1;
     }
-    if buf[n - 1] == b'.' {
+    if out[n - 1] == b'.' {
         n -= 1;
     }
-    buf[n] = b'e';
+    out[n] = b'e';
     n += 1;
     if exp < 0 {
-        buf[n] = b'-';
+        out[n] = b'-';
         n += 1;
     }
     // |exp| <= 324
     let e = exp.unsigned_abs();
     if e >= 100 {
-        buf[n] = b'0' + (e / 100) as u8;
+        out[n] = b'0' + (e / 100) as u8;
         n += 1;
     }
     if e >= 10 {
-        buf[n] = b'0' + (e / 10 % 10) as u8;
+        out[n] = b'0' + (e / 10 % 10) as u8;
         n += 1;
     }
-    buf[n] = b'0' + (e % 10) as u8;
+    out[n] = b'0' + (e % 10) as u8;
     n + 1
 }
 

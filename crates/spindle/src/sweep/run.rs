@@ -27,7 +27,6 @@ use super::manifest::{Diagnosed, Features, ManifestRow, Status};
 use super::spec::{DiagnosisSpec, Sweep, SweepCase};
 use crate::catalogue::Catalogue;
 use crate::error::{Error, Result};
-use crate::model::Model;
 use crate::simulate::{
     CaseSpec, Checkpointing, DEFAULT_CHECKPOINT_EVERY_S, OUTPUT_FILES, Prepared, Response, Resume, RunOptions,
     SharedKey, Simulation, write_outputs_unsynced,
@@ -467,6 +466,11 @@ fn simulate_case(
         Some(p) => Simulation::from_prepared(&p, &case, &case_path, &opts)?,
         None => Simulation::new(&case, &case_path, catalogue, &opts)?,
     };
+    // the diagnosed bearing's type, from the model the run was built from
+    let bname = diagnosis.bearing.as_deref().unwrap_or_default();
+    let bearing_type = (sim.model().bearings.iter().find(|b| b.name == bname))
+        .map(|b| b.type_name.clone())
+        .ok_or_else(|| Error::Input(format!("[diagnosis] bearing = \"{bname}\" is not a bearing of the model")));
     let resp = if ctx.checkpoint_every_s > 0.0 {
         let path = checkpoint_path(out, c);
         // the id is a hash of the case and the model; the engine and the program's
@@ -491,7 +495,7 @@ fn simulate_case(
     write_outputs_unsynced(&resp, &dir)?;
     let mut files: Vec<String> = OUTPUT_FILES.iter().map(|f| format!("cases/{}/{f}", c.id)).collect();
     files.push(format!("inputs/{}/case.toml", c.id));
-    let d = diagnose(diagnosis, c, &resp, catalogue);
+    let d = bearing_type.and_then(|t| diagnose(diagnosis, c, &resp, &t, catalogue));
     Ok((resp, files, d))
 }
 
@@ -500,6 +504,7 @@ fn diagnose(
     spec: &DiagnosisSpec,
     c: &SweepCase,
     resp: &Response,
+    bearing_type: &str,
     catalogue: &Catalogue,
 ) -> Result<(Features, Diagnosed)> {
     let name = match &spec.signal {
@@ -511,14 +516,8 @@ fn diagnose(
     let x = resp.column(&name).ok_or_else(|| {
         Error::Input(format!("[diagnosis] signal = \"{name}\" is not an output column ({})", resp.columns.join(", ")))
     })?;
-    let model = Model::parse(&c.model_toml, "model.toml")?;
     let bname = spec.bearing.as_deref().unwrap_or_default();
-    let b = model
-        .bearings
-        .iter()
-        .find(|b| b.name == bname)
-        .ok_or_else(|| Error::Input(format!("[diagnosis] bearing = \"{bname}\" is not a bearing of the model")))?;
-    let geom = catalogue.get(&b.type_name)?.kinematics();
+    let geom = catalogue.get(bearing_type)?.kinematics();
     let fs = resp.summary.sample_rate_hz;
     let fr = c.case.speed_rpm / 60.0;
     let features = Features::of(&x);
