@@ -261,10 +261,25 @@ values = [1e-3, 1e-3, 5e-2, 1e-3]
     let (c0, c1) = (&s.cases[0].id, &s.cases[1].id);
     std::fs::remove_file(out.join("cases").join(c0).join("signals.npy")).unwrap();
     std::fs::remove_file(out.join("rows").join(format!("{c1}.json"))).unwrap();
+    // and the leftovers of writes killed in a process that no longer runs (pid 2^31 - 2
+    // exceeds Linux's pid limit): case 1's complete previous set between the two renames
+    // (its directory missing), and a partial new set of case 3, complete itself
+    let (cases, c3) = (out.join("cases"), &s.cases[3].id);
+    std::fs::rename(cases.join(c1), cases.join(format!(".{c1}.old-2147483646"))).unwrap();
+    let partial = cases.join(format!(".{c3}.tmp-2147483646"));
+    std::fs::create_dir(&partial).unwrap();
+    std::fs::write(partial.join("signals.csv"), "t\n").unwrap();
     let again = run(&s, &out, 1, Shard::default());
     assert_eq!(again.skipped, 1, "only case 3 was complete");
     assert_eq!(again.ran, 3);
     assert_eq!(std::fs::read(out.join("manifest.csv")).unwrap(), manifest);
+    // recovered once when the sweep started: nothing is left beside the cases
+    let left: Vec<String> = (std::fs::read_dir(&cases).unwrap().flatten())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.'))
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
+    assert!(cases.join(c1).join("signals.csv").is_file());
     std::fs::remove_dir_all(out).unwrap();
 }
 

@@ -49,7 +49,7 @@ pub use forces::BearingForces;
 pub use output::{
     OUTPUT_FILES, Response, Summary, WriteHook, npy_bytes, recover_outputs, write_outputs, write_outputs_with,
 };
-pub(crate) use output::{sync_dir, sync_outputs, write_outputs_unsynced};
+pub(crate) use output::{recover_all_outputs, sync_dir, sync_outputs, write_outputs_unsynced};
 use prepare::Quantity;
 pub use reduced::ReducedBasis;
 pub use shared::{Prepared, SharedKey};

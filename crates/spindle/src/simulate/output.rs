@@ -139,6 +139,10 @@ pub fn write_outputs_with(resp: &Response, dir: &Path, hook: &mut dyn FnMut() ->
 /// against a killed process, and durable against a power loss only after
 /// [`sync_outputs`]. For a caller that makes the set durable later, off its critical
 /// path (a sweep records a case as complete only after that).
+///
+/// Step 1 (the recovery, which lists the parent directory) is the caller's: a sweep
+/// recovers every case's leftovers at once when it starts ([`recover_all_outputs`]), so
+/// that writing a case costs no listing of a directory that holds every case.
 pub(crate) fn write_outputs_unsynced(resp: &Response, dir: &Path) -> Result<Vec<PathBuf>> {
     write_outputs_imp(resp, dir, &mut || WriteHook::Continue, Syncing::Deferred)
 }
@@ -199,7 +203,9 @@ fn write_outputs_imp(
         _ => PathBuf::from("."),
     };
     std::fs::create_dir_all(&parent).map_err(|e| Error::io("creating", &parent, e))?;
-    recover_outputs(&parent, &name, dir)?;
+    if sync == Syncing::Each {
+        recover_outputs(&parent, &name, dir)?;
+    }
     if dir.exists() {
         if !dir.is_dir() {
             bail!("--out {}: exists and is not a directory", dir.display());
@@ -307,6 +313,28 @@ pub fn recover_outputs(parent: &Path, name: &str, dir: &Path) -> Result<()> {
         if path.exists() && !alive(pid) {
             std::fs::remove_dir_all(path).map_err(|e| Error::io("removing the leftover", path, e))?;
         }
+    }
+    Ok(())
+}
+
+/// Step 1 of the [`write_outputs`] protocol for every set in `parent` at once: lists it
+/// once, and recovers each name that has leftovers (`.NAME.tmp-*`, `.NAME.old-*`).
+pub(crate) fn recover_all_outputs(parent: &Path) -> Result<()> {
+    let Ok(entries) = std::fs::read_dir(parent) else { return Ok(()) };
+    let mut names: Vec<String> = Vec::new();
+    for e in entries.filter_map(|e| e.ok()) {
+        let f = e.file_name().to_string_lossy().into_owned();
+        let Some(rest) = f.strip_prefix('.') else { continue };
+        for tag in [".tmp-", ".old-"] {
+            if let Some(p) = rest.rfind(tag) {
+                names.push(rest[..p].to_string());
+            }
+        }
+    }
+    names.sort();
+    names.dedup();
+    for name in names.iter().filter(|n| !n.is_empty()) {
+        recover_outputs(parent, name, &parent.join(name))?;
     }
     Ok(())
 }

@@ -157,6 +157,9 @@ pub fn run_sweep_checkpointed(
         let p = out.join(d);
         std::fs::create_dir_all(&p).map_err(|e| Error::io("creating", &p, e))?;
     }
+    // the leftovers of killed writes of earlier runs, all at once (a case's write then
+    // lists no directory)
+    crate::simulate::recover_all_outputs(&out.join("cases"))?;
     let mine: Vec<&SweepCase> = sweep.cases.iter().filter(|c| cfg.shard.takes(c.index)).collect();
     let mut first_of_id = std::collections::HashMap::new();
     let distinct: Vec<&SweepCase> =
