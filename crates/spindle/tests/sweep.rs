@@ -144,6 +144,9 @@ fn grid_runs_identically_across_jobs_and_shards() {
     let (a, sh, lone) = (tmp("jobs1"), tmp("shards"), tmp("lone"));
     let one = run(&s, &a, 1, Shard::default());
     assert_eq!(one.rows.len(), 16);
+    // the second speed takes the first one's reduction; the runs on two workers below,
+    // which may make both, must give the same manifest
+    assert_eq!(one.reused_reductions, 1);
     assert_eq!(one.failed, 0, "{:?}", one.rows.iter().map(|r| &r.error).collect::<Vec<_>>());
     for r in &one.rows {
         let d = r.diagnosis.as_ref().expect("diagnosed");
@@ -317,9 +320,14 @@ values = [100.0, 300.0, 600.0]
     let s = parse(text).unwrap();
     assert_eq!(s.cases.len(), 12);
     let out = tmp("shared");
-    let o = run(&s, &out, 2, Shard::default());
+    // one worker: the second speed is prepared after the first (on two, both may be
+    // prepared at once, each making its reduction)
+    let o = run(&s, &out, 1, Shard::default());
     assert_eq!(o.failed, 0, "{:?}", o.rows.iter().filter_map(|r| r.error.as_ref()).next());
     assert_eq!(o.shared_preparations, 2, "one preparation per speed");
+    // the structure does not depend on the speed: the second speed's preparation takes
+    // the first one's reduction (and is still bit-identical to a case prepared alone)
+    assert_eq!(o.reused_reductions, 1);
     let alone = out.join("alone");
     for c in &s.cases {
         let case_path = out.join("inputs").join(&c.id).join("case.toml");

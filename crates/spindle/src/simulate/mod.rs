@@ -51,7 +51,7 @@ pub use output::{
 };
 pub(crate) use output::{recover_all_outputs, sync_dir, sync_outputs, write_outputs_unsynced};
 use prepare::Quantity;
-pub use reduced::ReducedBasis;
+pub use reduced::{ReducedBasis, ReductionCache};
 pub use shared::{Prepared, SharedKey};
 
 /// Smallest time step accepted (s): 1 ns. Below it `K dt^2 / M` of the lowest flexible

@@ -171,8 +171,85 @@ pub(super) fn boundary(sys: &SpindleSystem, unbalance: &[UnbalanceLoad], extra: 
     out
 }
 
+/// Craig-Bampton reductions (with their residual vectors) made before, for runs whose
+/// structure is the same to the bit: a speed map's cases at different speeds share their
+/// mass and structural stiffness (the bearings act through the nonlinearity, and without
+/// centrifugal softening nothing else in `M` or `K_s` depends on the speed), hence the
+/// reduction, while the damping, the step map and everything after are per speed. A hit
+/// needs `M`, `K_s` (pattern and values, by their bits), the boundary, the mode rule and
+/// the cutoff to be equal, so a run that takes a reduction from the cache computes
+/// nothing differently from one that makes it. `Sync`: one cache serves every worker of
+/// a sweep; it keeps the last [`ReductionCache::ENTRIES`] reductions.
+#[derive(Default)]
+pub struct ReductionCache {
+    entries: std::sync::Mutex<Vec<std::sync::Arc<CachedReduction>>>,
+    hits: std::sync::atomic::AtomicUsize,
+}
+
+struct CachedReduction {
+    m: fe_core::sparse::SparseMat,
+    k: fe_core::sparse::SparseMat,
+    boundary: Vec<usize>,
+    modes: Option<usize>,
+    cutoff_bits: u64,
+    cb: CraigBampton,
+    n_residual: usize,
+}
+
+impl ReductionCache {
+    /// Reductions kept (each a few MB: the transformation and the reduced matrices).
+    pub const ENTRIES: usize = 4;
+
+    /// How many preparations took their reduction from the cache.
+    pub fn hits(&self) -> usize {
+        self.hits.load(std::sync::atomic::Ordering::Relaxed)
+    }
+
+    fn find(
+        &self,
+        lin: &fe_core::LinearSystem,
+        boundary: &[usize],
+        modes: Option<usize>,
+        cutoff: f64,
+    ) -> Option<(CraigBampton, usize)> {
+        let entries = self.entries.lock().unwrap_or_else(|e| e.into_inner());
+        (entries.iter())
+            .find(|e| {
+                e.boundary == boundary
+                    && e.modes == modes
+                    && e.cutoff_bits == cutoff.to_bits()
+                    && same_bits(&e.m, &lin.m)
+                    && same_bits(&e.k, &lin.k)
+            })
+            .map(|e| {
+                self.hits.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                (e.cb.clone(), e.n_residual)
+            })
+    }
+
+    fn insert(&self, entry: CachedReduction) {
+        let mut entries = self.entries.lock().unwrap_or_else(|e| e.into_inner());
+        if entries.len() == Self::ENTRIES {
+            entries.remove(0);
+        }
+        entries.push(std::sync::Arc::new(entry));
+    }
+}
+
+/// Whether two sparse matrices have the same pattern and the same values, bit for bit.
+fn same_bits(a: &fe_core::sparse::SparseMat, b: &fe_core::sparse::SparseMat) -> bool {
+    let (sa, sb) = (a.symbolic(), b.symbolic());
+    a.nrows() == b.nrows()
+        && a.ncols() == b.ncols()
+        && sa.col_ptr() == sb.col_ptr()
+        && sa.row_idx() == sb.row_idx()
+        && a.val().len() == b.val().len()
+        && a.val().iter().zip(b.val()).all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
 /// Builds the reduced model of `st` on `boundary` with the fixed-interface modes of the
-/// rule (`modes = None`: every mode below [`cutoff_hz`]) or a given count.
+/// rule (`modes = None`: every mode below [`cutoff_hz`]) or a given count; the
+/// reduction from `cache` when it holds that of the same structure.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn build(
     sys: &SpindleSystem,
@@ -183,19 +260,38 @@ pub(super) fn build(
     (dt, decimation): (f64, usize),
     hht_alpha: Option<f64>,
     (modes, step, nsteps): (Option<usize>, super::ReducedStep, usize),
+    cache: Option<&ReductionCache>,
 ) -> Result<ReducedModel> {
     let lin = &st.lin;
     let cutoff = cutoff_hz(dt, decimation);
     let n_interior = lin.m.nrows() - boundary.len();
-    let cb = match modes {
-        Some(m) => CraigBampton::new(&lin.m, &lin.k, boundary, m),
-        None if cutoff.is_infinite() => CraigBampton::new(&lin.m, &lin.k, boundary, MAX_MODES.min(n_interior)),
-        None => CraigBampton::with_cutoff(&lin.m, &lin.k, boundary, cutoff, MAX_MODES),
-    }
-    .map_err(|e| solve!("the Craig-Bampton reduction of the structure: {e}"))?;
-    let mut cb = cb;
-    // the modes are counted before the residual vectors join the interior columns
-    let n_residual = cb.add_residual_vectors(&lin.m, &lin.k)?;
+    let cached = cache.and_then(|c| c.find(lin, boundary, modes, cutoff));
+    let (cb, n_residual) = match cached {
+        Some(hit) => hit,
+        None => {
+            let cb = match modes {
+                Some(m) => CraigBampton::new(&lin.m, &lin.k, boundary, m),
+                None if cutoff.is_infinite() => CraigBampton::new(&lin.m, &lin.k, boundary, MAX_MODES.min(n_interior)),
+                None => CraigBampton::with_cutoff(&lin.m, &lin.k, boundary, cutoff, MAX_MODES),
+            }
+            .map_err(|e| solve!("the Craig-Bampton reduction of the structure: {e}"))?;
+            let mut cb = cb;
+            // the modes are counted before the residual vectors join the interior columns
+            let n_residual = cb.add_residual_vectors(&lin.m, &lin.k)?;
+            if let Some(c) = cache {
+                c.insert(CachedReduction {
+                    m: lin.m.clone(),
+                    k: lin.k.clone(),
+                    boundary: boundary.to_vec(),
+                    modes,
+                    cutoff_bits: cutoff.to_bits(),
+                    cb: cb.clone(),
+                    n_residual,
+                });
+            }
+            (cb, n_residual)
+        }
+    };
     let c = cb.project(&st.c)?;
     let r = cb.n_reduced();
     let coord = |d: usize| cb.boundary_coordinate(d).expect("every bearing DOF is a boundary DOF");

@@ -32,7 +32,7 @@ use fe_core::analysis::RealModes;
 
 use super::case::CaseSpec;
 use super::prepare::{self, RayleighFit, Structure};
-use super::reduced::{self, ReducedIntegrator, ReducedModel};
+use super::reduced::{self, ReducedIntegrator, ReducedModel, ReductionCache};
 use super::{ReducedStep, RunOptions, unbalance_loads};
 use crate::catalogue::Catalogue;
 use crate::error::{Error, Result};
@@ -106,6 +106,19 @@ pub struct Prepared {
 impl Prepared {
     /// Prepares the shared part of `case` (`case_path` locates the model file).
     pub fn new(case: &CaseSpec, case_path: &Path, catalogue: &Catalogue, opts: &RunOptions) -> Result<Prepared> {
+        Prepared::new_cached(case, case_path, catalogue, opts, None)
+    }
+
+    /// [`Prepared::new`] taking the Craig-Bampton reduction from `cache` when it holds
+    /// that of the same structure (and leaving its own there): the same computation,
+    /// bit for bit (see [`ReductionCache`]).
+    pub fn new_cached(
+        case: &CaseSpec,
+        case_path: &Path,
+        catalogue: &Catalogue,
+        opts: &RunOptions,
+        cache: Option<&ReductionCache>,
+    ) -> Result<Prepared> {
         let model_path = prepare::model_path(case, case_path);
         let mut model = Model::load(&model_path)?;
         let text = std::fs::read_to_string(&model_path).map_err(|e| Error::io("reading", &model_path, e))?;
@@ -153,6 +166,7 @@ impl Prepared {
                 (grid.dt, case.decimation),
                 case.hht_alpha,
                 (opts.reduced_modes, opts.reduced_step, grid.nsteps),
+                cache,
             )?)
         };
         Ok(Prepared {

@@ -28,8 +28,8 @@ use super::spec::{DiagnosisSpec, Sweep, SweepCase};
 use crate::catalogue::Catalogue;
 use crate::error::{Error, Result};
 use crate::simulate::{
-    CaseSpec, Checkpointing, DEFAULT_CHECKPOINT_EVERY_S, OUTPUT_FILES, Prepared, Response, Resume, RunOptions,
-    SharedKey, Simulation, write_outputs_unsynced,
+    CaseSpec, Checkpointing, DEFAULT_CHECKPOINT_EVERY_S, OUTPUT_FILES, Prepared, ReductionCache, Response, Resume,
+    RunOptions, SharedKey, Simulation, write_outputs_unsynced,
 };
 
 /// Which cases this run takes: every `count`-th case from `index` (0-based).
@@ -116,6 +116,9 @@ pub struct SweepOutcome {
     /// Shared preparations made ([`crate::simulate::shared`]): one per group of cases
     /// with the same model, speed and time grid that ran.
     pub shared_preparations: usize,
+    /// Preparations that took their Craig-Bampton reduction from one made before at
+    /// another speed ([`ReductionCache`]).
+    pub reused_reductions: usize,
 }
 
 fn engine(cfg: &RunConfig) -> &'static str {
@@ -179,11 +182,12 @@ pub fn run_sweep_checkpointed(
     // written) by one thread beside the workers: a worker goes on to its next case
     // while the disk catches up
     let (to_commit, commits) = std::sync::mpsc::channel::<ManifestRow>();
+    let reductions = ReductionCache::default();
     let work = |to_commit: std::sync::mpsc::Sender<ManifestRow>| {
         (distinct.par_iter().zip(&case_groups))
             .with_max_len(1)
             .map_with(to_commit, |to_commit, (c, g)| {
-                let ctx = CaseContext { group: Some(g), checkpoint_every_s };
+                let ctx = CaseContext { group: Some(g), checkpoint_every_s, reductions: Some(&reductions) };
                 let (row, was_skipped, notes) = run_case_shared(&sweep.diagnosis, c, out, catalogue, cfg, &ctx);
                 g.finished();
                 if !was_skipped {
@@ -248,6 +252,7 @@ pub fn run_sweep_checkpointed(
         resumed,
         warnings,
         shared_preparations,
+        reused_reductions: reductions.hits(),
     })
 }
 
@@ -271,11 +276,13 @@ pub fn run_case(
 struct CaseContext<'a> {
     group: Option<&'a Group>,
     checkpoint_every_s: f64,
+    /// The sweep's Craig-Bampton reductions, shared across its groups (speeds).
+    reductions: Option<&'a ReductionCache>,
 }
 
 impl Default for CaseContext<'_> {
     fn default() -> Self {
-        CaseContext { group: None, checkpoint_every_s: DEFAULT_CHECKPOINT_EVERY_S }
+        CaseContext { group: None, checkpoint_every_s: DEFAULT_CHECKPOINT_EVERY_S, reductions: None }
     }
 }
 
@@ -463,7 +470,7 @@ fn simulate_case(
     // the group's preparation if this case may use it (the same run, bit for bit), else
     // its own
     let shared = (ctx.group)
-        .and_then(|g| g.get(|| Prepared::new(&case, &case_path, catalogue, &opts).ok()))
+        .and_then(|g| g.get(|| Prepared::new_cached(&case, &case_path, catalogue, &opts, ctx.reductions).ok()))
         .filter(|p| p.admits(&case, &opts, &c.model_toml));
     let mut sim = match shared {
         Some(p) => Simulation::from_prepared(&p, &case, &case_path, &opts)?,
