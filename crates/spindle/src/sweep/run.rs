@@ -187,7 +187,8 @@ pub fn run_sweep_checkpointed(
         (distinct.par_iter().zip(&case_groups))
             .with_max_len(1)
             .map_with(to_commit, |to_commit, (c, g)| {
-                let ctx = CaseContext { group: Some(g), checkpoint_every_s, reductions: Some(&reductions) };
+                let ctx =
+                    CaseContext { group: Some(g), checkpoint_every_s, reductions: Some(&reductions), recovered: true };
                 let (row, was_skipped, notes) = run_case_shared(&sweep.diagnosis, c, out, catalogue, cfg, &ctx);
                 g.finished();
                 if !was_skipped {
@@ -265,6 +266,10 @@ pub fn run_case(
     catalogue: &Catalogue,
     cfg: &RunConfig,
 ) -> (ManifestRow, bool) {
+    // the leftovers of a killed write of this case first: a set left between the two
+    // renames may be complete (an error here is met again, and reported, by the write)
+    let cases = out.join("cases");
+    let _ = crate::simulate::recover_outputs(&cases, &c.id, &cases.join(&c.id));
     match complete_row(out, c, cfg) {
         Some(r) => (r, true),
         None => (run_one(diagnosis, c, out, catalogue, cfg), false),
@@ -278,11 +283,14 @@ struct CaseContext<'a> {
     checkpoint_every_s: f64,
     /// The sweep's Craig-Bampton reductions, shared across its groups (speeds).
     reductions: Option<&'a ReductionCache>,
+    /// Whether the leftovers of killed writes were recovered for every case before
+    /// (by [`run_sweep`]); otherwise the case recovers its own before writing.
+    recovered: bool,
 }
 
 impl Default for CaseContext<'_> {
     fn default() -> Self {
-        CaseContext { group: None, checkpoint_every_s: DEFAULT_CHECKPOINT_EVERY_S, reductions: None }
+        CaseContext { group: None, checkpoint_every_s: DEFAULT_CHECKPOINT_EVERY_S, reductions: None, recovered: false }
     }
 }
 
@@ -501,6 +509,9 @@ fn simulate_case(
         sim.run(None)?
     };
     let dir = out.join("cases").join(&c.id);
+    if !ctx.recovered {
+        crate::simulate::recover_outputs(&out.join("cases"), &c.id, &dir)?;
+    }
     // synced by `commit`, before the row
     write_outputs_unsynced(&resp, &dir)?;
     let mut files: Vec<String> = OUTPUT_FILES.iter().map(|f| format!("cases/{}/{f}", c.id)).collect();
