@@ -132,7 +132,7 @@ pub fn write_outputs(resp: &Response, dir: &Path) -> Result<Vec<PathBuf>> {
 /// NPY header and data, each file's sync, each rename), for tests of the protocol.
 #[doc(hidden)]
 pub fn write_outputs_with(resp: &Response, dir: &Path, hook: &mut dyn FnMut() -> WriteHook) -> Result<Vec<PathBuf>> {
-    write_outputs_imp(resp, dir, hook, Syncing::Each)
+    write_outputs_imp(resp, dir, hook, Syncing::Each, true)
 }
 
 /// [`write_outputs`] without step 3's syncs: the set is as complete and as atomic
@@ -144,7 +144,7 @@ pub fn write_outputs_with(resp: &Response, dir: &Path, hook: &mut dyn FnMut() ->
 /// recovers every case's leftovers at once when it starts ([`recover_all_outputs`]), so
 /// that writing a case costs no listing of a directory that holds every case.
 pub(crate) fn write_outputs_unsynced(resp: &Response, dir: &Path) -> Result<Vec<PathBuf>> {
-    write_outputs_imp(resp, dir, &mut || WriteHook::Continue, Syncing::Deferred)
+    write_outputs_imp(resp, dir, &mut || WriteHook::Continue, Syncing::Deferred, false)
 }
 
 /// Makes a set written by [`write_outputs_unsynced`] durable: syncs each file, the
@@ -189,6 +189,7 @@ fn write_outputs_imp(
     dir: &Path,
     hook: &mut dyn FnMut() -> WriteHook,
     sync: Syncing,
+    recover: bool,
 ) -> Result<Vec<PathBuf>> {
     let name = dir
         .file_name()
@@ -203,7 +204,7 @@ fn write_outputs_imp(
         _ => PathBuf::from("."),
     };
     std::fs::create_dir_all(&parent).map_err(|e| Error::io("creating", &parent, e))?;
-    if sync == Syncing::Each {
+    if recover {
         recover_outputs(&parent, &name, dir)?;
     }
     if dir.exists() {

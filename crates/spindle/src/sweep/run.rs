@@ -547,35 +547,35 @@ fn diagnose(
     Ok((features, Diagnosed::of(&d, &name, bname)))
 }
 
+/// Writes `bytes` to `path` through a temporary sibling and a rename.
+pub(super) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    write_replacing(path, bytes, false)
+}
+
 /// [`write_atomic`] with the temporary synced before the rename and the directory
 /// after: on disk once it returns.
 fn write_durable(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = path.with_extension(format!("tmp-{}-{:?}", std::process::id(), std::thread::current().id()));
-    let tmp = PathBuf::from(tmp.to_string_lossy().replace(['(', ')'], ""));
-    let written = std::fs::File::create(&tmp).and_then(|mut f| {
-        use std::io::Write;
-        f.write_all(bytes)?;
-        f.sync_all()
-    });
-    written.map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        Error::io("writing", &tmp, e)
-    })?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        Error::io("renaming", path, e)
-    })?;
+    write_replacing(path, bytes, true)?;
     match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => crate::simulate::sync_dir(p),
         _ => Ok(()),
     }
 }
 
-/// Writes `bytes` to `path` through a temporary sibling and a rename.
-pub(super) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+/// The temporary sibling (named by process and thread), written and, with `sync`, synced,
+/// then renamed over `path`; removed on an error.
+fn write_replacing(path: &Path, bytes: &[u8], sync: bool) -> Result<()> {
     let tmp = path.with_extension(format!("tmp-{}-{:?}", std::process::id(), std::thread::current().id()));
     let tmp = PathBuf::from(tmp.to_string_lossy().replace(['(', ')'], ""));
-    std::fs::write(&tmp, bytes).map_err(|e| Error::io("writing", &tmp, e))?;
+    let written = std::fs::File::create(&tmp).and_then(|mut f| {
+        use std::io::Write;
+        f.write_all(bytes)?;
+        if sync { f.sync_all() } else { Ok(()) }
+    });
+    written.map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        Error::io("writing", &tmp, e)
+    })?;
     std::fs::rename(&tmp, path).map_err(|e| {
         let _ = std::fs::remove_file(&tmp);
         Error::io("renaming", path, e)
