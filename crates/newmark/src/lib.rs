@@ -79,7 +79,7 @@ pub use condensed::NewtonHistory;
 pub use dense_integrator::DenseIntegrator;
 pub use error::NewmarkError;
 pub use integrator::{Integrator, RunStats, State, StepInfo};
-pub use modal::{MAX_CONDITION, ModalIntegrator, ModalState, Output, OutputMap};
+pub use modal::{DECOUPLING_TOL, MAX_CONDITION, ModalIntegrator, ModalState, Output, OutputMap, coupled_parts};
 pub use nonlinearity::{BoxError, NoNonlinearity, Nonlinearity};
 pub use params::{NewmarkParams, NewtonOptions};
 pub use selection::Selection;

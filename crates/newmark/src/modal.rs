@@ -38,6 +38,15 @@
 //! then the same exact condensed Newton `y + S f(y) = y0` as the other integrators
 //! (`S = T A`, computed directly), and `xi_{n+1} = q_{n+1} - g_f f_{n+1}`.
 //!
+//! # Parts
+//!
+//! Coordinates that no entry of `M`, `C` or `K` couples (above round-off,
+//! [`DECOUPLING_TOL`]) form separate parts ([`coupled_parts`]): a rotor's axial motion
+//! and its bending, once the structure's modes are pure-plane. `Phi` is then
+//! block-diagonal over the parts' states, and each block is diagonalised alone: the same
+//! eigen-decomposition, at the cost of the sum of the blocks' cubes (on the paper's
+//! cases, 64 and 404 states instead of 468: about 0.65 of the cost).
+//!
 //! # Conditioning
 //!
 //! The recurrence is exact, but its round-off is amplified by the condition number
@@ -303,6 +312,104 @@ fn eigen(phi: &Mat<f64>) -> Result<Eigen, NewmarkError> {
     Ok(Eigen { w, pairs, reals })
 }
 
+/// Couplings between coordinates below this fraction of the geometric mean of their
+/// diagonal entries (`|a_ij| <= DECOUPLING_TOL sqrt(|a_ii a_jj|)`, in each of `M`, `C`
+/// and `K`) do not join their coordinates into one part of [`coupled_parts`]: `1e-14`.
+/// Such couplings are the round-off of sums that vanish in exact arithmetic (a ball
+/// bearing's axial-radial tangent terms at an axisymmetric static state are sums of
+/// `cos psi_j` over equally spaced balls: `6e-17` on the paper's cases), and dropping
+/// them perturbs the step map by less than the eigen-solver's own backward error
+/// (`O(n eps)`, about `1e-13` relative at `2r = 468`).
+pub const DECOUPLING_TOL: f64 = 1e-14;
+
+/// The parts of the coordinates coupled, directly or through others, by an entry of `M`,
+/// `C` or `K` above [`DECOUPLING_TOL`] (a zero diagonal entry makes every nonzero entry
+/// of its row and column a coupling); each part as its ascending coordinates, in the
+/// order of their first coordinate. A beam's axial motion is one part and its bending
+/// (the two planes, joined by the gyroscopic terms) another.
+pub fn coupled_parts(mats: &[MatRef<'_, f64>], r: usize) -> Vec<Vec<usize>> {
+    fn find(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    }
+    let mut parent: Vec<usize> = (0..r).collect();
+    for a in mats {
+        for j in 0..r {
+            let ajj = a[(j, j)].abs();
+            for i in 0..r {
+                let v = a[(i, j)].abs();
+                if i == j || v == 0.0 || v <= DECOUPLING_TOL * (a[(i, i)].abs() * ajj).sqrt() {
+                    continue;
+                }
+                let (x, y) = (find(&mut parent, i), find(&mut parent, j));
+                if x != y {
+                    parent[x.max(y)] = x.min(y);
+                }
+            }
+        }
+    }
+    let mut index = vec![usize::MAX; r];
+    let mut parts: Vec<Vec<usize>> = Vec::new();
+    for i in 0..r {
+        let root = find(&mut parent, i);
+        if index[root] == usize::MAX {
+            index[root] = parts.len();
+            parts.push(Vec::new());
+        }
+        parts[index[root]].push(i);
+    }
+    parts
+}
+
+/// [`eigen`] of the step map of `r` coordinates part by part ([`coupled_parts`]): the
+/// step map of each part is the block of `Phi` on its states (`x_i` and `w_i`, `i` in
+/// the part), the entries of `Phi` between parts (at most round-off, see
+/// [`DECOUPLING_TOL`]) are dropped, and the eigenvectors, zero outside their part, are
+/// merged in the layout of [`eigen`] (the pairs' first columns, part by part, then their
+/// second columns, then the real eigenvalues). A single part is [`eigen`] itself. The
+/// cost is the sum of the parts' cubes instead of the whole's.
+fn eigen_by_parts(phi: &Mat<f64>, parts: &[Vec<usize>], r: usize) -> Result<Eigen, NewmarkError> {
+    if parts.len() <= 1 {
+        return eigen(phi);
+    }
+    let n = phi.nrows();
+    let solved: Vec<(Vec<usize>, Eigen)> = parts
+        .iter()
+        .map(|p| {
+            let states: Vec<usize> = p.iter().copied().chain(p.iter().map(|&i| r + i)).collect();
+            let sub = Mat::<f64>::from_fn(states.len(), states.len(), |i, j| phi[(states[i], states[j])]);
+            eigen(&sub).map(|e| (states, e))
+        })
+        .collect::<Result<_, _>>()?;
+    let np: usize = solved.iter().map(|(_, e)| e.pairs.len()).sum();
+    let mut w = Mat::<f64>::zeros(n, n);
+    let (mut pairs, mut reals) = (Vec::with_capacity(np), Vec::new());
+    let (mut kp, mut kr) = (0, 2 * np);
+    for (states, e) in &solved {
+        let npp = e.pairs.len();
+        let scatter = |w: &mut Mat<f64>, src: usize, dst: usize| {
+            for (l, &g) in states.iter().enumerate() {
+                w[(g, dst)] = e.w[(l, src)];
+            }
+        };
+        for k in 0..npp {
+            scatter(&mut w, k, kp + k);
+            scatter(&mut w, npp + k, np + kp + k);
+        }
+        for k in 0..e.reals.len() {
+            scatter(&mut w, 2 * npp + k, kr + k);
+        }
+        kp += npp;
+        kr += e.reals.len();
+        pairs.extend_from_slice(&e.pairs);
+        reals.extend_from_slice(&e.reals);
+    }
+    Ok(Eigen { w, pairs, reals })
+}
+
 /// Estimate of the 2-norm condition number `||W|| ||W^{-1}||` by power iterations on
 /// `W^T W` and `W^{-1} W^{-T}` (from a fixed start: deterministic; each until its
 /// estimate changes by less than 1e-6 of itself from one iteration to the next, at most
@@ -523,8 +630,11 @@ fn modal_matrices(eig: &Eigen, w_lu: &Lu, inputs: &Mat<f64>, t: &Selection) -> M
     }
     let mut y_t = vec![0.0; n2 * msel];
     let mut yc = vec![0.0; msel];
+    let mut wx = vec![0.0; r];
     for c in 0..n2 {
-        let wx: Vec<f64> = (0..r).map(|i| eig.w[(i, c)]).collect();
+        for (i, v) in wx.iter_mut().enumerate() {
+            *v = eig.w[(i, c)];
+        }
         t.apply(&wx, &mut yc);
         for i in 0..msel {
             y_t[c + i * n2] = yc[i];
@@ -576,7 +686,8 @@ impl ModalIntegrator {
         check_len("selection columns", r, t.n())?;
         let (p, msel) = (loads.ncols(), t.dim());
         let sm = step_map(&mass, &damp, &stiff, &loads, &t, dt)?;
-        let eig = eigen(&sm.phi)?;
+        let parts = coupled_parts(&[mass.as_ref(), damp.as_ref(), stiff.as_ref()], r);
+        let eig = eigen_by_parts(&sm.phi, &parts, r)?;
         let w_lu = Lu::new(eig.w.clone(), "eigenvector matrix")?;
         let cond = condition(&eig.w, &w_lu);
         if cond.is_nan() || cond > MAX_CONDITION {

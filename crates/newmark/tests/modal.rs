@@ -194,3 +194,52 @@ fn modal_integrator_refuses_what_it_cannot_represent() {
     let e = mi.output_map(&[Output::Velocity(1)]).err().unwrap();
     assert!(e.to_string().contains("output coordinate = 1"), "{e}");
 }
+
+#[test]
+fn uncoupled_parts_are_diagonalised_apart() {
+    // the gyroscopic chain (4 DOFs) beside a damped oscillator, joined only by couplings
+    // at round-off level (1e-17 of the diagonal, as a bearing tangent's axial-radial sums
+    // at an axisymmetric state): two parts, each step map diagonalised alone, and the
+    // trajectories still those of the dense step map of the whole (with the couplings)
+    let chain4 = chain((2.0, 1e-4), 30.0);
+    let one = sdof(0.02);
+    let n = 5;
+    let join = |a: &[Vec<f64>], b: &[Vec<f64>]| -> Vec<Vec<f64>> {
+        let mut out = vec![vec![0.0; n]; n];
+        for i in 0..4 {
+            out[i][..4].copy_from_slice(&a[i]);
+        }
+        out[4][4] = b[0][0];
+        // a coupling of 1e-17 of the geometric mean of the diagonal entries
+        let c = 1e-17 * (out[0][0] * out[4][4]).sqrt();
+        out[0][4] = c;
+        out[4][0] = c;
+        out
+    };
+    let sys = DenseSystem { m: join(&chain4.m, &one.m), c: join(&chain4.c, &one.c), k: join(&chain4.k, &one.k) };
+    let (m, c, k) = (dense(&sys.m), dense(&sys.c), dense(&sys.k));
+    let parts = newmark::coupled_parts(&[m.as_ref(), c.as_ref(), k.as_ref()], n);
+    assert_eq!(parts, vec![vec![0, 1, 2, 3], vec![4]]);
+    // a coupling well above round-off (1e-8) joins them
+    let mut k2 = k.clone();
+    k2[(0, 4)] = 1e-8 * (k[(0, 0)] * k[(4, 4)]).sqrt();
+    assert_eq!(newmark::coupled_parts(&[m.as_ref(), c.as_ref(), k2.as_ref()], n).len(), 1);
+
+    let mut x0 = CHAIN_X0.to_vec();
+    x0.push(1e-3);
+    let mut v0 = CHAIN_V0.to_vec();
+    v0.push(-2e-3);
+    let force = |t: f64, f: &mut [f64]| {
+        f.iter_mut().for_each(|v| *v = 0.0);
+        chain_force(t, &mut f[..4]);
+        f[4] = (40.0 * t).sin();
+    };
+    let (a, b, mv, cond) = both(&sys, Selection::empty(n), &mut NoNonlinearity, 1e-4, 3000, &x0, &v0, force);
+    let w = worst(&a, &b, n);
+    eprintln!("chain + oscillator: {w:.1e} (condition {cond:.1e}, output map {mv:.1e})");
+    // the bound of `modal_and_dense_integrators_agree_to_round_off`: 10 kappa eps N
+    assert!(w < 10.0 * cond * f64::EPSILON * 3000.0, "chain + oscillator: {w:e}");
+    assert!(mv < 1e-10, "output map against the physical state {mv:e}");
+    // the chain's four complex pairs and the oscillator's one
+    assert_eq!(modal(&sys, Selection::empty(n), 1e-4).unwrap().eigen_counts(), (5, 0));
+}

@@ -366,8 +366,24 @@ fn by_parts(
     Ok(RealModes { eigenvalues, frequencies_hz, shapes })
 }
 
-/// The connected parts of the graph of the DOFs coupled by an entry of `M` or `K`, each
-/// as its ascending DOFs, in the order of their first DOF.
+/// Couplings below this fraction of the geometric mean of the two diagonal entries
+/// (`|a_ij| <= DECOUPLING_TOL sqrt(|a_ii a_jj|)`, in `M` or `K`) do not join their DOFs
+/// into one part of [`natural_modes`]: `1e-14`. Such couplings are round-off of sums
+/// that vanish in exact arithmetic: a ball bearing's tangent at an axisymmetric static
+/// state couples its axial and radial DOFs, and its two radial planes, by sums of
+/// `cos psi_j` and `sin psi_j cos psi_j` over equally spaced balls (`6e-17` relative on
+/// the reference spindle). Dropping them perturbs the matrices by less than the dense
+/// eigen-solver's own backward error (`O(n eps)`, about `1e-13` at 500 DOFs).
+pub const DECOUPLING_TOL: f64 = 1e-14;
+
+/// The connected parts of the graph of the DOFs coupled by an entry of `M` or `K` above
+/// [`DECOUPLING_TOL`] (a zero diagonal makes every nonzero entry of its row and column a
+/// coupling), each as its ascending DOFs, in the order of their first DOF. Stored zeros
+/// do not couple: an assembly that stores whole element blocks keeps the structural
+/// zeros between a beam's axial and bending DOFs and between its two bending planes. The
+/// eigenproblem is block-diagonal over the parts this finds: a beam's axial motion and
+/// each bending plane are solved apart, and the two planes' equal frequencies come out
+/// as pure-plane modes instead of arbitrary mixtures.
 fn components(m: &Sp, k: &Sp) -> Vec<Vec<usize>> {
     let n = m.nrows();
     let mut parent: Vec<usize> = (0..n).collect();
@@ -381,8 +397,14 @@ fn components(m: &Sp, k: &Sp) -> Vec<Vec<usize>> {
     for a in [m, k] {
         let cp = a.symbolic().col_ptr();
         let ri = a.symbolic().row_idx();
+        let v = a.val();
+        let diag: Vec<f64> = (0..n).map(|i| sparse_diag(a, i).abs()).collect();
         for j in 0..a.ncols() {
             for q in cp[j]..cp[j + 1] {
+                let i = ri[q];
+                if i == j || v[q].abs() <= DECOUPLING_TOL * (diag[i] * diag[j]).sqrt() {
+                    continue;
+                }
                 let (x, y) = (find(&mut parent, ri[q]), find(&mut parent, j));
                 if x != y {
                     parent[x.max(y)] = x.min(y);
@@ -443,7 +465,13 @@ mod tests {
             Sp::try_new_from_triplets(na + nb, na + nb, &t).unwrap()
         };
         let (m, k) = (join(&a.mass, &b.mass), join(&a.stiffness, &b.stiffness));
-        assert_eq!(components(&m, &k).len(), 2);
+        // each rotor's axial motion and bending planes are parts of their own, and no
+        // part spans both rotors
+        let found = components(&m, &k);
+        assert!(found.len() >= 2, "{} parts", found.len());
+        for p in &found {
+            assert!(p.iter().all(|&d| d < na) || p.iter().all(|&d| d >= na), "a part spans both rotors");
+        }
         let nm = 40;
         let parts = dense_modes(&m, &k, nm).unwrap();
         let whole = dense_modes_connected(&m, &k, nm + 6).unwrap();
@@ -462,6 +490,35 @@ mod tests {
             let in_b = (na..na + nb).any(|i| parts.shapes[(i, j)] != 0.0);
             assert!(in_a != in_b, "mode {j} spans both parts");
         }
+    }
+
+    /// A beam's axial DOFs and its two bending planes are uncoupled (stored zeros
+    /// between them in the element blocks): three parts. A coupling at round-off level
+    /// (1e-17 of the diagonal, below [`DECOUPLING_TOL`]) keeps them apart; a real one
+    /// (1e-10) joins them.
+    #[test]
+    fn a_beam_splits_into_its_axial_motion_and_bending_planes() {
+        let s = rotor(12, true).assemble().unwrap();
+        let parts = components(&s.mass, &s.stiffness);
+        assert_eq!(parts.len(), 3, "{:?}", parts.iter().map(|p| p.len()).collect::<Vec<_>>());
+        // node 1's DOFs: ux in one part, uy and rot_z in another, uz and rot_y in the third
+        let part_of = |d: usize| parts.iter().position(|p| p.contains(&d)).unwrap();
+        let (ux, uy, uz, ry, rz) = (5, 6, 7, 8, 9);
+        assert_eq!(part_of(uy), part_of(rz));
+        assert_eq!(part_of(uz), part_of(ry));
+        assert!(part_of(ux) != part_of(uy) && part_of(ux) != part_of(uz) && part_of(uy) != part_of(uz));
+        let with = |rel: f64| {
+            let kd = |i: usize| sparse_diag(&s.stiffness, i);
+            let c = rel * (kd(ux) * kd(uy)).sqrt();
+            let mut t: Vec<_> =
+                s.stiffness.triplet_iter().map(|e| faer::sparse::Triplet::new(e.row, e.col, *e.val)).collect();
+            t.push(faer::sparse::Triplet::new(ux, uy, c));
+            t.push(faer::sparse::Triplet::new(uy, ux, c));
+            let n = s.stiffness.nrows();
+            components(&s.mass, &Sp::try_new_from_triplets(n, n, &t).unwrap()).len()
+        };
+        assert_eq!(with(1e-17), 3);
+        assert_eq!(with(1e-10), 2);
     }
 
     /// Three identical rotors side by side: every eigenvalue of a bending pair is
