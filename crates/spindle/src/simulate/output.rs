@@ -472,7 +472,10 @@ fn scientific(b: &[u8], out: &mut [u8]) -> usize {
         return k;
     }
     out[0] = b'-';
-    if let Some(p) = body.iter().position(|&c| c == b'e') {
+    // an exponent (`e`, a sign, at most three digits) is among the last five bytes: no
+    // scan of the digits before it
+    let tail = body.len().saturating_sub(5);
+    if let Some(p) = body[tail..].iter().position(|&c| c == b'e').map(|q| q + tail) {
         // `zmij`'s exponent form is normalised (`d[.ddd]e[+-]N`, no trailing zeros): as
         // given, without the exponent's `+`
         out[s..s + body.len()].copy_from_slice(body);
