@@ -426,6 +426,54 @@ impl FeModel {
         }
     }
 
+    /// [`FeModel::scatter`] of one matrix (`None`: zeros) into one value list.
+    fn scatter_one<const N: usize>(vals: &mut Vec<f64>, dofs: &[Option<usize>; N], m: Option<&[[f64; N]; N]>) {
+        for r in 0..N {
+            let Some(_) = dofs[r] else { continue };
+            for c in 0..N {
+                let Some(_) = dofs[c] else { continue };
+                vals.push(m.map_or(0.0, |m| m[r][c]));
+            }
+        }
+    }
+
+    /// The stiffness of [`FeModel::assemble`] alone (the same values in the same
+    /// pattern, bit for bit), for loops that change only the couplings' stiffness (a
+    /// static Newton iteration on the bearing tangents): a sixth of the assembly's
+    /// value lists and sparse builds, and only the beams' stiffness matrices computed.
+    pub fn assemble_stiffness(&self) -> Result<SparseColMat<usize, f64>, FeError> {
+        let p = self.pattern();
+        if p.n_dof == 0 {
+            return Err(FeError::Empty);
+        }
+        let mut vals = Vec::with_capacity(p.n_entries);
+        for b in &self.beams {
+            let k = match &b.elem {
+                Section::Uniform(e) => e.stiffness(),
+                Section::Tapered(e) => e.stiffness(),
+            };
+            Self::scatter_one(&mut vals, &Self::node_dofs::<10>(&p.dof_map, &b.nodes), Some(&k));
+        }
+        for s in &self.sleeves {
+            Self::scatter_one::<10>(&mut vals, &Self::node_dofs::<10>(&p.dof_map, &s.nodes), None);
+        }
+        for d in &self.disks {
+            Self::scatter_one::<5>(&mut vals, &Self::node_dofs::<5>(&p.dof_map, &[d.node]), None);
+        }
+        for c in &self.couplings {
+            match c.b {
+                Some(b) => {
+                    let k = relative10(&c.c.stiffness);
+                    Self::scatter_one(&mut vals, &Self::node_dofs::<10>(&p.dof_map, &[c.a, b]), Some(&k));
+                }
+                None => Self::scatter_one(&mut vals, &Self::node_dofs::<5>(&p.dof_map, &[c.a]), Some(&c.c.stiffness)),
+            }
+        }
+        vals.resize(p.n_entries, 0.0);
+        SparseColMat::new_from_argsort(p.symbolic.clone(), &p.argsort, &vals)
+            .map_err(|_| FeError::Numerical("sparse assembly"))
+    }
+
     /// Assembles the global matrices (values only if the topology is unchanged).
     pub fn assemble(&self) -> Result<SystemMatrices, FeError> {
         let p = self.pattern();

@@ -286,3 +286,38 @@ fn invalid_tapered_elements_name_the_field() {
     assert!(m.add_tapered_beam(0, 1, ok, false, f64::INFINITY).unwrap_err().to_string().contains("beam.axial_force"));
     assert!(m.add_tapered_beam(0, 0, ok, false, 0.0).is_err());
 }
+
+/// `assemble_stiffness` is `assemble().stiffness` bit for bit on a model with every kind
+/// of part (uniform and tapered beams under axial load, a sleeve, a disk, a coupling to
+/// ground and one between nodes, a fixed DOF), before and after a coupling's values
+/// change.
+#[test]
+fn the_stiffness_alone_is_the_assembly_s_stiffness() {
+    let mut m = FeModel::new();
+    m.add_nodes(6);
+    m.add_beam(0, 1, element(0.1, 0.05, 0.01, ShearCoefficient::Hutchinson), true, 120.0).unwrap();
+    m.add_tapered_beam(1, 2, tapered(0.08, [0.05, 0.04], [0.01, 0.01], ShearCoefficient::Cowper), true, 0.0).unwrap();
+    m.add_beam(2, 3, element(0.12, 0.04, 0.0, ShearCoefficient::None), false, -50.0).unwrap();
+    m.add_beam(4, 5, element(0.3, 0.12, 0.09, ShearCoefficient::Hutchinson), false, 0.0).unwrap();
+    m.add_sleeve(3, 4, 0.02, 0.06, 0.04, 7800.0, true).unwrap();
+    m.add_disk(2, fe_core::Disk::tube(0.15, 0.04, 0.02, 7800.0), true).unwrap();
+    m.add_coupling(5, None, fe_core::Coupling5::diagonal([1e8, 2e8, 2e8, 1e4, 1e4], [0.0; 5])).unwrap();
+    let c = m.add_coupling(1, Some(4), fe_core::Coupling5::diagonal([5e7, 1e8, 1e8, 0.0, 0.0], [10.0; 5])).unwrap();
+    m.fix(0, Dof::Ux).unwrap();
+    let same = |m: &FeModel| {
+        let (a, b) = (m.assemble().unwrap().stiffness, m.assemble_stiffness().unwrap());
+        assert_eq!(a.symbolic().col_ptr(), b.symbolic().col_ptr());
+        assert_eq!(a.symbolic().row_idx(), b.symbolic().row_idx());
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(a.val()), bits(b.val()));
+    };
+    same(&m);
+    let mut k = [[0.0; 5]; 5];
+    for (i, row) in k.iter_mut().enumerate() {
+        for (j, v) in row.iter_mut().enumerate() {
+            *v = if i == j { 3e7 } else { 1e5 * (i as f64 - j as f64) };
+        }
+    }
+    m.set_coupling(c, fe_core::Coupling5 { stiffness: k, damping: [[0.0; 5]; 5] }).unwrap();
+    same(&m);
+}

@@ -648,8 +648,10 @@ impl SpindleSystem {
                 outs[b] = o;
             }
             // structural part: r -= K_struct x, with K_struct = K_assembled - sum T^T K_B T
-            let mats = self.fe.assemble()?;
-            let kx = fe_core::sparse::mul_vec(&mats.stiffness, &x);
+            // (the stiffness alone: only the couplings' values change from one iteration
+            // to the next)
+            let k_asm = self.fe.assemble_stiffness()?;
+            let kx = fe_core::sparse::mul_vec(&k_asm, &x);
             let mut kbx = vec![0.0; n];
             for b in 0..nb {
                 let d = self.bearing_delta(b, &x);
@@ -679,7 +681,7 @@ impl SpindleSystem {
                 ));
             }
             last_norm = rnorm;
-            let dx = analysis::static_solve(&mats.stiffness, &r).map_err(|e| self.explain_static_failure(e, omega))?;
+            let dx = analysis::static_solve(&k_asm, &r).map_err(|e| self.explain_static_failure(e, omega))?;
             // limit the largest change of any bearing's relative displacement
             let mut worst: f64 = 0.0;
             for b in 0..nb {
