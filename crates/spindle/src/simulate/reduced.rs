@@ -107,9 +107,11 @@ pub fn cutoff_hz(dt: f64, decimation: usize) -> f64 {
 
 /// Fewest steps per reduced coordinate for which [`super::ReducedStep::Auto`] takes the
 /// modal recurrence: 20. Its preparation (the eigen-decomposition of the `2r x 2r` step
-/// map, about 70 ms of CPU at r = 234) costs about as much as 20 r steps of the dense
-/// step map's `r x 2r` product save (about 16 us a step at r = 234), both measured on
-/// the outer-race case; both scale alike with r (`r^3` against `r^2` per step).
+/// map, about 70 ms of CPU at r = 234 when it was set, 45-55 ms since the axial and
+/// bending parts are diagonalised apart) costs about as much as 14-20 r steps of the
+/// dense step map's `r x 2r` product save (about 16 us a step at r = 234), both measured
+/// on the outer-race case; both scale alike with r (`r^3` against `r^2` per step). The
+/// rule keeps the upper end: below it the two are within the noise of the machine.
 pub const MODAL_MIN_STEPS_PER_COORDINATE: usize = 20;
 
 /// Upper bound on the fixed-interface modes kept by the cutoff rule: beyond a few hundred
