@@ -84,6 +84,20 @@ pub(crate) fn gemv(a: &[f64], nrows: usize, ncols: usize, alpha: f64, x: &[f64],
     }
 }
 
+/// FNV-1a 64 hash of the bits of some arrays of doubles, in order (a fingerprint of an
+/// integrator's coordinates: see `ModalIntegrator::fingerprint`).
+pub(crate) fn fingerprint(parts: &[&[f64]]) -> u64 {
+    let mut h = 0xcbf2_9ce4_8422_2325u64;
+    for part in parts {
+        for v in part.iter() {
+            for b in v.to_bits().to_le_bytes() {
+                h = (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
+            }
+        }
+    }
+    h
+}
+
 /// Euclidean norm.
 pub(crate) fn norm2(x: &[f64]) -> f64 {
     x.iter().map(|v| v * v).sum::<f64>().sqrt()

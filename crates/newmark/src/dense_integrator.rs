@@ -106,6 +106,13 @@ fn dense_copy(
 }
 
 impl DenseIntegrator {
+    /// A fingerprint of the system in its coordinates (FNV-1a 64 of the bits of `M`, `C`,
+    /// `K`, the loads and the step map), as [`crate::ModalIntegrator::fingerprint`]: a
+    /// state may be restored only into an integrator with the same one.
+    pub fn fingerprint(&self) -> u64 {
+        crate::dense::fingerprint(&[&self.mass, &self.damp, &self.stiff, &self.loads, &self.step_map])
+    }
+
     /// Builds the integrator for step `dt` (s) of the dense `r x r` system `M`, `C`, `K`
     /// (C and K may be non-symmetric) with load patterns `loads` (`r x p`) and the
     /// selection `t` (`m x r`) of the nonlinear DOFs. Factorises `K_hat` (dense LU with

@@ -736,6 +736,16 @@ impl ModalIntegrator {
         })
     }
 
+    /// A fingerprint of the modal coordinates (FNV-1a 64 of the bits of the eigenvalues
+    /// and of the modal input and output matrices): two integrators whose states mean the
+    /// same numbers have the same one. A state saved by one integrator may be restored
+    /// into another only if they agree (a program whose eigen-solution orders or scales
+    /// the modes otherwise gives its states another meaning, with the same shape).
+    pub fn fingerprint(&self) -> u64 {
+        let h = &self.hot;
+        crate::dense::fingerprint(&[&h.diag_c, &h.diag_d, &h.e_mat, &h.g_u, &h.y_t])
+    }
+
     /// Number of coordinates r.
     pub fn n(&self) -> usize {
         self.r

@@ -418,6 +418,18 @@ fn checkpoint_resumes_bit_identically() {
             r => panic!("{name}: a foreign checkpoint was used: {r:?}"),
         }
         assert_eq!(other.steps_done(), 0);
+        // the same shape in other coordinates (the reduced model at another speed: its
+        // damping, hence its step map and modal basis, differ) is refused too
+        if !full {
+            let mut faster = case.clone();
+            faster.speed_rpm += 500.0;
+            let mut moved = Simulation::new(&faster, &case_path, &Catalogue::builtin(), &o).unwrap();
+            match moved.resume(&path, &format!("test {name}")).unwrap() {
+                Resume::Ignored(why) => assert!(why.contains("other coordinates"), "{name}: {why}"),
+                r => panic!("{name}: a state in other coordinates was used: {r:?}"),
+            }
+            assert_eq!(moved.steps_done(), 0);
+        }
         let mut bytes = std::fs::read(&path).unwrap();
         let k = bytes.len() / 2;
         bytes[k] ^= 0x40;

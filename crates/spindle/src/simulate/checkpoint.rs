@@ -13,9 +13,13 @@
 //! File (little-endian): the magic `SPNDLCKP`, the format version (u32,
 //! [`CHECKPOINT_VERSION`]), the payload's length (u64) and FNV-1a 64 hash (u64), then
 //! the payload, bincode (standard configuration) of the tag given by the caller (a
-//! sweep's case id and engine), the counters, the rows and the states. A file with
-//! another magic, version, tag, hash or shape is not used ([`Resume::Ignored`], with the
-//! reason). Written to a temporary sibling and renamed: a file present is complete.
+//! sweep's case id and engine), the fingerprint of the engine's coordinates (`0` for
+//! the full model's physical DOFs, else `ModalIntegrator::fingerprint` or
+//! `DenseIntegrator::fingerprint`), the counters, the rows and the states. A file with
+//! another magic, version, tag, hash, coordinates or shape is not used
+//! ([`Resume::Ignored`], with the reason): a reduced state saved by a build whose
+//! reduction or eigen-solution orders the modes otherwise has the same shape but other
+//! meanings. Written to a temporary sibling and renamed: a file present is complete.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -27,8 +31,10 @@ use serde::{Deserialize, Serialize};
 use super::{Engine, Response, Simulation};
 use crate::error::{Error, Result};
 
-/// Version of the checkpoint format; a file of another version is ignored.
-pub const CHECKPOINT_VERSION: u32 = 1;
+/// Version of the checkpoint format; a file of another version is ignored. Version 2
+/// adds the fingerprint of the engine's coordinates (version-1 files carry none, and
+/// their reduced or modal states may mean other coordinates than this program's).
+pub const CHECKPOINT_VERSION: u32 = 2;
 
 /// Default wall time between two checkpoints of a run (s): 30 s, a loss of at most
 /// that much work when a run is killed, against a save that takes milliseconds for the
@@ -41,6 +47,7 @@ const HEADER: usize = 8 + 4 + 8 + 8;
 #[derive(Serialize)]
 struct PayloadOut<'a> {
     tag: &'a str,
+    coordinates: u64,
     done: u64,
     iters: u64,
     max_it: u64,
@@ -63,6 +70,7 @@ enum EngineOut<'a> {
 #[derive(Deserialize)]
 struct PayloadIn {
     tag: String,
+    coordinates: u64,
     done: u64,
     iters: u64,
     max_it: u64,
@@ -120,6 +128,20 @@ fn fnv1a(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(*b)).wrapping_mul(0x0100_0000_01b3))
 }
 
+impl Engine {
+    /// The fingerprint of the coordinates its state is in: `0` for the full model (the
+    /// physical DOFs), the integrator's for the reduced and modal ones (their
+    /// coordinates are the reduction's and the eigen-solution's: another program may
+    /// build other ones of the same shape).
+    fn coordinates(&self) -> u64 {
+        match self {
+            Engine::Full(..) => 0,
+            Engine::Reduced(i, _) => i.fingerprint(),
+            Engine::Modal(r) => r.integ.fingerprint(),
+        }
+    }
+}
+
 impl Simulation {
     /// Steps done so far.
     pub fn steps_done(&self) -> usize {
@@ -136,6 +158,7 @@ impl Simulation {
         };
         let p = PayloadOut {
             tag,
+            coordinates: self.engine.coordinates(),
             done: self.done as u64,
             iters: self.iters as u64,
             max_it: self.max_it as u64,
@@ -200,6 +223,13 @@ impl Simulation {
             .map_err(|e| format!("cannot decode it: {e}"))?;
         if p.tag != tag {
             return Err(format!("it belongs to another run ({}, not {tag})", p.tag));
+        }
+        if p.coordinates != self.engine.coordinates() {
+            return Err(format!(
+                "its state is in other coordinates (fingerprint {:016x}, this run's {:016x}: another build's reduction or modal basis)",
+                p.coordinates,
+                self.engine.coordinates()
+            ));
         }
         let done = usize::try_from(p.done).map_err(|_| "step count out of range".to_string())?;
         let rows = done / self.dec;
