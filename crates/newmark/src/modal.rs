@@ -319,7 +319,9 @@ fn eigen(phi: &Mat<f64>) -> Result<Eigen, NewmarkError> {
 /// bearing's axial-radial tangent terms at an axisymmetric static state are sums of
 /// `cos psi_j` over equally spaced balls: `6e-17` on the paper's cases), and dropping
 /// them perturbs the step map by less than the eigen-solver's own backward error
-/// (`O(n eps)`, about `1e-13` relative at `2r = 468`).
+/// (`O(n eps)`, about `1e-13` relative at `2r = 468`). The same rule as
+/// `fe_core::analysis::DECOUPLING_TOL` for the undamped modes (the two crates are
+/// independent of each other).
 pub const DECOUPLING_TOL: f64 = 1e-14;
 
 /// The parts of the coordinates coupled, directly or through others, by an entry of `M`,

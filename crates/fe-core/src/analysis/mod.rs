@@ -27,6 +27,6 @@ pub use complex_modes::{
 };
 pub use damping::{Damping, structural_damping};
 pub use harmonic::{FULL_MODAL_BASIS_MAX, HarmonicSolver, harmonic_response, harmonic_response_damped};
-pub use real_modes::{RealModes, natural_modes, symmetric_eigen};
+pub use real_modes::{DECOUPLING_TOL, RealModes, natural_modes, symmetric_eigen};
 pub use receptance::{FrfMethod, receptance, receptance_damped, receptance_with};
 pub use statics::static_solve;

@@ -224,11 +224,11 @@ impl Simulation {
         if p.tag != tag {
             return Err(format!("it belongs to another run ({}, not {tag})", p.tag));
         }
-        if p.coordinates != self.engine.coordinates() {
+        let ours = self.engine.coordinates();
+        if p.coordinates != ours {
             return Err(format!(
-                "its state is in other coordinates (fingerprint {:016x}, this run's {:016x}: another build's reduction or modal basis)",
-                p.coordinates,
-                self.engine.coordinates()
+                "its state is in other coordinates (fingerprint {:016x}, this run's {ours:016x}: another build's reduction or modal basis)",
+                p.coordinates
             ));
         }
         let done = usize::try_from(p.done).map_err(|_| "step count out of range".to_string())?;
